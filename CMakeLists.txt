@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(flexmill VERSION 0.1.0 LANGUAGES C)
+
+# The pipeline, one folder per stage:
+#   generator/  robot topology -> specialised C (library fmgen)
+#   templates/  the skeleton of every generated file (embedded in fmgen)
+#   generated/  the committed output for the shipped models
+#   runtime/    loading, milling, later simulation and compensation
+#               (library fmrt) and the `flexmill` executable (runtime/cli)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(FM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FM_WERROR "Treat warnings as errors" ON)
+
+add_compile_options(-Wall -Wextra)
+if(FM_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(FM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+#---- dependencies: Debian packages only (scripts/setup.sh installs them) ----
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+find_package(LibXml2 REQUIRED)
+find_package(LAPACK REQUIRED)
+# libtcc ships neither pkg-config nor a CMake module
+find_path(TCC_INCLUDE_DIR libtcc.h REQUIRED)
+find_library(TCC_LIBRARY NAMES libtcc.a tcc REQUIRED)
+# runtime pieces of in-memory compilation (from the `tcc` package)
+find_path(TCC_LIB_DIR libtcc1.a PATHS /usr/lib/x86_64-linux-gnu/tcc
+          /usr/lib/tcc /usr/local/lib/tcc NO_DEFAULT_PATH REQUIRED)
+set(TCC_LIB_DIR "${TCC_LIB_DIR}" CACHE PATH "libtcc1.a and tcc's include/")
+
+enable_testing()
+
+add_subdirectory(generator)
+add_subdirectory(runtime)
+add_subdirectory(tests)
+add_subdirectory(bench)

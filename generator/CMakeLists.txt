@@ -1,0 +1,18 @@
+# fmgen: the symbolic engine, the model readers and the emitter.
+# The templates are embedded at build time so that the generator needs no
+# file beside the executable.
+file(GLOB FMGEN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+file(GLOB FM_TEMPLATES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/templates/*.in)
+
+set(EMBED_C ${CMAKE_CURRENT_BINARY_DIR}/templates_embed.c)
+add_custom_command(
+  OUTPUT ${EMBED_C}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${EMBED_C} -DDIR=${PROJECT_SOURCE_DIR}/templates
+          -P ${PROJECT_SOURCE_DIR}/scripts/embed-templates.cmake
+  DEPENDS ${FM_TEMPLATES} ${PROJECT_SOURCE_DIR}/scripts/embed-templates.cmake
+  COMMENT "Embedding templates/")
+
+add_library(fmgen STATIC ${FMGEN_SOURCES} ${EMBED_C})
+target_include_directories(fmgen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                        ${PROJECT_SOURCE_DIR}/runtime)
+target_link_libraries(fmgen PUBLIC PkgConfig::YAML LibXml2::LibXml2 m)

@@ -1,0 +1,36 @@
+/* emit.h: expressions to readable C, through the files in templates/.
+ *
+ * One function per quantity.  Each is split into static chunks of at most
+ * max_stmts statements, because gcc's register allocation is superlinear
+ * on one huge basic block; temporaries that cross chunks live in the
+ * caller's work array, which also bounds the stack.  Only <math.h> is
+ * needed by the output.
+ */
+#ifndef FM_EMIT_H
+#define FM_EMIT_H
+
+#include "dyn.h"
+
+typedef struct fm_code {
+    char prefix[FM_NAME_MAX + 8]; /* function prefix: model or model_rigid */
+    char *c_src;                  /* owned, NUL-terminated                 */
+    char *h_src;                  /* owned                                 */
+    int ndof, nbody, nwork;
+    int nout[FM_NQUANT];
+    fm_ops ops[FM_NQUANT];
+} fm_code;
+
+typedef struct fm_emit_opts {
+    int max_stmts;                /* per chunk; 0 = default (200)           */
+} fm_emit_opts;
+
+int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
+            const fm_emit_opts *opts, fm_code *out, fm_error *err);
+void fm_code_free(fm_code *c);
+
+/* the whole generator: topology -> code for the flexible (rigid = 0) or
+ * the rigid (rigid = 1) model; prefix is t->name or t->name + "_rigid" */
+int fm_generate(const fm_topo *t, int rigid, const fm_emit_opts *opts,
+                fm_code *out, fm_error *err);
+
+#endif

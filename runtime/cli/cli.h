@@ -1,0 +1,33 @@
+/* cli.h: the subcommands of `flexmill`, one file each (cmd_*.c).
+ *
+ * Each returns the process exit code: 0 success, 1 failure, 2 bad usage or
+ * bad input.  Each handles --help itself.  Errors go to stderr as
+ * "file:line:col: what is wrong" when they have a place in a file;
+ * progress of long runs goes to stderr; results go to files or stdout.
+ */
+#ifndef FM_CLI_H
+#define FM_CLI_H
+
+#include "flexmill.h"
+
+int cmd_gen(int argc, char **argv);
+int cmd_inspect(int argc, char **argv);
+int cmd_eval(int argc, char **argv);
+int cmd_bench(int argc, char **argv);
+int cmd_import_urdf(int argc, char **argv);
+int cmd_mill(int argc, char **argv);
+
+/*---- helpers shared by the subcommands (cli_util.c) ----*/
+
+/* print "flexmill CMD: msg" to stderr and return FM_BADINPUT */
+int cli_usage_error(const char *cmd, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+/* print err->msg to stderr and return err->code (FM_FAIL if unset) */
+int cli_report(const fm_error *err);
+/* 1 if argv holds -h or --help */
+int cli_wants_help(int argc, char **argv);
+/* "1.5,-2,3e-3" -> values; strict; returns count or -1 (more than max,
+ * or a malformed number) */
+int cli_parse_list(const char *s, double *out, int max);
+
+#endif

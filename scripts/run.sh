@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Install what is missing, build, and run the main job on the shipped
+# default model and job.  Results go to out/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+BUILD_DIR=build bash scripts/build.sh
+fm=build/flexmill
+mkdir -p out
+
+echo "== generate the TX200 model (flexible and rigid) into out/generated" >&2
+$fm gen models/tx200.yaml -o out/generated
+echo "== evaluate it at the face-milling pose (out/tx200-eval.json)" >&2
+$fm eval models/tx200.yaml --json > out/tx200-eval.json.tmp
+mv out/tx200-eval.json.tmp out/tx200-eval.json
+echo "== mill the paper's face-milling job (out/face-milling/)" >&2
+$fm mill jobs/face-milling.yaml -o out/face-milling
+echo "done: see out/" >&2
