@@ -24,6 +24,10 @@ typedef struct fm_emit_opts {
     int max_stmts;                /* per chunk; 0 = default (200)           */
 } fm_emit_opts;
 
+/* print, as C statements like the generated code, everything one output
+ * entry depends on, then the entry itself (`flexmill inspect`) */
+int fm_emit_entry(const fm_dyn *d, enum fm_quantity q, int index, FILE *f);
+
 int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
             const fm_emit_opts *opts, fm_code *out, fm_error *err);
 void fm_code_free(fm_code *c);

@@ -76,6 +76,11 @@ fm_ex fm_ex_subst(fm_expool *x, fm_ex e, enum fm_exop kind, int index, double v)
 double fm_ex_eval(const fm_expool *x, fm_ex e, const double *q,
                   const double *qd, const double *qdd, const double *p);
 
+/* evaluate many expressions sharing one memo (whole-model checks) */
+void fm_ex_eval_many(const fm_expool *x, const fm_ex *e, int n,
+                     const double *q, const double *qd, const double *qdd,
+                     const double *p, double *out);
+
 /* name hint for the emitter ("R2_11", "OM3_z"); the first hint wins.
  * Hints must be valid C identifiers made by the generator, never by input */
 void fm_ex_hint(fm_expool *x, fm_ex e, const char *hint);

@@ -13,6 +13,10 @@
 
 enum fm_joint { FM_JOINT_FIXED, FM_JOINT_REVOLUTE, FM_JOINT_PRISMATIC };
 
+/* unactuated DOFs by origin, so that reports can separate the joints'
+ * compliance from the links' */
+enum fm_flex { FM_FLEX_NONE, FM_FLEX_JOINT, FM_FLEX_LINK };
+
 typedef struct fm_body {
     char name[FM_NAME_MAX];   /* validated C identifier                    */
     int parent;               /* index of parent body; -1 = base (world)   */
@@ -26,6 +30,7 @@ typedef struct fm_body {
     double axis[3];           /* unit, in the joint frame                  */
 
     int actuated;             /* 1: driven by a motor; 0: spring/damper    */
+    enum fm_flex flex;        /* unactuated: what the spring stands for    */
     double armature;          /* actuated: rotor inertia reflected to joint */
     int k_param, d_param;     /* unactuated: indices into fm_topo.param    */
 
@@ -48,6 +53,13 @@ typedef struct fm_param {
     enum fm_param_kind kind;
 } fm_param;
 
+/* a named configuration of the actuated DOFs (unactuated ones at zero),
+ * e.g. the pose of a milling job */
+typedef struct fm_pose {
+    char name[FM_NAME_MAX];
+    double *q;                /* nact values, in actuated-DOF order (owned) */
+} fm_pose;
+
 typedef struct fm_topo {
     char name[FM_NAME_MAX];   /* validated C identifier: the code prefix   */
     char source[512];         /* file it was read from                     */
@@ -58,6 +70,8 @@ typedef struct fm_topo {
     int tcp_body;             /* the TCP frame is rigidly attached here    */
     double tcp_xyz[3], tcp_rpy[3];
     double gravity[3];        /* m/s^2 in the base frame                   */
+    fm_pose *pose;            /* npose (owned)                             */
+    int npose;
 } fm_topo;
 
 void fm_topo_free(fm_topo *t);

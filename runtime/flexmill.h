@@ -106,6 +106,7 @@ typedef struct fm_model {
     char (*dof_name)[FM_NAME_MAX];  /* ndof                              */
     int *dof_actuated;              /* ndof: 1 actuated, 0 unactuated    */
     int *act_dof;                   /* nact: flexible index of rigid DOF i */
+    int *dof_flex;                  /* ndof: enum fm_flex of each DOF    */
     char (*param_name)[FM_NAME_MAX];/* nparam                            */
     double *param_default;          /* nparam                            */
     fm_kernels flex;                /* all DOFs                          */
