@@ -124,4 +124,25 @@ void fm_model_free(fm_model *m);
 /* index of a parameter by name, or -1 */
 int fm_model_param(const fm_model *m, const char *name);
 
+/*---- data ----*/
+
+/* The mutable state and scratch space of one thread, sized for both
+ * variants of one model.  q and qd hold the variant being evaluated: all
+ * ndof values for the flexible model, the nact actuated ones (in rigid
+ * DOF order) for the rigid model. */
+typedef struct fm_data {
+    double *q, *qd;                /* ndof                                */
+    double *p;                     /* nparam, initialised to the defaults */
+    double *work;                  /* the larger nwork of the two variants */
+    double *out[FM_NQUANT];        /* one buffer per quantity             */
+} fm_data;
+
+fm_data *fm_data_new(const fm_model *m);
+void fm_data_free(fm_data *d);
+
+/* evaluate quantity k of the flexible (rigid = 0) or rigid (rigid = 1)
+ * model at d->q, d->qd, d->p into d->out[k]; returns d->out[k] */
+const double *fm_data_eval(const fm_model *m, fm_data *d, int rigid,
+                           enum fm_quantity k);
+
 #endif

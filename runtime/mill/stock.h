@@ -35,6 +35,10 @@ typedef struct fm_cyl {
  * correct to second order in the angle between a.axis and b.axis */
 void fm_stock_cut(fm_stock *s, const fm_cyl *a, const fm_cyl *b);
 
+/* 1 while every cut was complete; 0 once a cut could not allocate (rare:
+ * only rays holding more than two intervals use the heap) */
+int fm_stock_ok(const fm_stock *s);
+
 /* 1 if x is inside material (from the dexels nearest to x) */
 int fm_stock_inside(const fm_stock *s, const double x[3]);
 
@@ -69,6 +73,10 @@ typedef struct fm_stock_diff {
     fm_face_err face[6];
     fm_face_err all;
     double sum_abs[3];  /* eq. 11's sum of |d_delta| per ray family, m */
+    int topo[3];        /* rays whose interval count differs (an interval
+                           appeared or vanished), per family: they are not
+                           in face/all; their sum_abs share is the length
+                           of the symmetric difference along the ray */
 } fm_stock_diff;
 
 /* fills diff; if csv is not NULL writes one line per compared boundary

@@ -1,0 +1,111 @@
+/* dyn_int.h: what the formulation files (dyn*.c) share.
+ *
+ * Frames.  Only bodies with a joint get a symbolic frame: one per DOF.  A
+ * fixed body is welded, by a constant transform E, to the frame of its
+ * nearest moving ancestor (or to the world), so fixed joints, chains of
+ * constant origins and axis alignments cost nothing: they are folded into
+ * the constants D that link one symbolic frame to the next.  A DOF frame
+ * is turned so that its joint axis is its z axis (the rotation has four
+ * non-trivial entries).
+ *
+ * Reference frames.  Each tree hanging from the world is computed in the
+ * frame of its first moving body (its "root"), not in the world: in that
+ * frame nothing depends on the root's q, so M does not depend on q1 and
+ * the first links are constants.  M, h and F are frame invariant; the
+ * world-frame quantities (TCP, J, COM) are rotated back at the end.
+ */
+#ifndef FM_DYN_INT_H
+#define FM_DYN_INT_H
+
+#include "dyn.h"
+
+/* a symbolic frame: rotation (row-major) and origin, in reference coords */
+typedef struct dyn_frame {
+    fm_ex R[9], p[3];
+} dyn_frame;
+
+/* a spatial motion or force vector: angular (or moment) first */
+typedef struct dyn_sv {
+    fm_ex a[3], l[3];
+} dyn_sv;
+
+/* a spatial inertia about the reference origin: 10 numbers */
+typedef struct dyn_inertia {
+    fm_ex m, h[3];      /* mass, first moment m*c                   */
+    fm_ex I[6];         /* about the origin: xx yy zz xy xz yz      */
+} dyn_inertia;
+
+/* the builder threaded through the formulations */
+typedef struct dynb {
+    const fm_topo *t;
+    fm_expool *x;
+    fm_dyn *d;
+    int n, nb;            /* DOFs, bodies                                  */
+    int *dof;             /* body -> DOF or -1                             */
+    int *body;            /* DOF -> body                                   */
+    int *frame;           /* body -> DOF of its symbolic frame, -1: world  */
+    double (*E)[12];      /* body -> constant pose in its frame (R9, p3)   */
+    double (*D)[12];      /* DOF -> constant pose of its joint frame,
+                             axis-aligned, in the parent's frame          */
+    int *pd;              /* DOF -> parent DOF, -1 for a root              */
+    int *root;            /* DOF -> root DOF of its tree                   */
+    dyn_frame *F;         /* DOF -> frame, in its root's coordinates       */
+    dyn_frame *W;         /* DOF -> world pose of its root's frame (roots) */
+    dyn_sv *S;            /* DOF -> motion subspace at the reference origin */
+    dyn_inertia *I;       /* DOF -> inertia of what is welded to the frame */
+    int *hasI;            /* DOF -> 1 if I is not zero                     */
+    dyn_inertia *Ic;      /* DOF -> composite inertia of the subtree       */
+    dyn_sv *v, *a;        /* DOF -> velocity, qdd = 0 acceleration         */
+} dynb;
+
+//---- symbolic vector algebra (dyn_vec.c) ----
+
+fm_ex dv_k(dynb *b, double v);
+fm_ex dv_dot(dynb *b, const fm_ex u[3], const fm_ex v[3]);
+void dv_add(dynb *b, const fm_ex u[3], const fm_ex v[3], fm_ex out[3]);
+void dv_sub(dynb *b, const fm_ex u[3], const fm_ex v[3], fm_ex out[3]);
+void dv_scale(dynb *b, fm_ex s, const fm_ex u[3], fm_ex out[3]);
+void dv_cross(dynb *b, const fm_ex u[3], const fm_ex v[3], fm_ex out[3]);
+void dv_const(dynb *b, const double c[3], fm_ex out[3]);
+/* R u and R^T u for a symbolic R (row-major 9) */
+void dv_rot(dynb *b, const fm_ex R[9], const fm_ex u[3], fm_ex out[3]);
+void dv_rott(dynb *b, const fm_ex R[9], const fm_ex u[3], fm_ex out[3]);
+/* R c for a constant c; R C for a constant C */
+void dv_rotc(dynb *b, const fm_ex R[9], const double c[3], fm_ex out[3]);
+void dv_matc(dynb *b, const fm_ex R[9], const double C[9], fm_ex out[9]);
+/* symmetric 3x3 (xx yy zz xy xz yz) times u */
+void dv_symv(dynb *b, const fm_ex I[6], const fm_ex u[3], fm_ex out[3]);
+/* spatial algebra */
+fm_ex dv_sdot(dynb *b, const dyn_sv *u, const dyn_sv *f);
+void dv_sadd(dynb *b, const dyn_sv *u, const dyn_sv *v, dyn_sv *out);
+void dv_crossm(dynb *b, const dyn_sv *u, const dyn_sv *v, dyn_sv *out);
+void dv_crossf(dynb *b, const dyn_sv *u, const dyn_sv *f, dyn_sv *out);
+void dv_inertia_mul(dynb *b, const dyn_inertia *I, const dyn_sv *u,
+                    dyn_sv *out);
+void dv_inertia_add(dynb *b, const dyn_inertia *u, const dyn_inertia *v,
+                    dyn_inertia *out);
+void dv_inertia_zero(dynb *b, dyn_inertia *I);
+/* name hint "<fmt><suffix>" on a non-trivial node */
+void dv_hint(dynb *b, fm_ex e, const char *fmt, int index, const char *suffix);
+void dv_hint3(dynb *b, const fm_ex v[3], const char *fmt, int index);
+
+//---- constant geometry (dyn_vec.c) ----
+
+/* rotation of URDF rpy (Rz Ry Rx), entries within 1e-15 of 0, +-1 snapped */
+void dc_rpy(const double rpy[3], double R[9]);
+/* a rotation whose z column is the unit axis a; a signed permutation when
+ * a is a coordinate axis */
+void dc_align(const double a[3], double A[9]);
+/* poses as R9 + p3: c = a * b */
+void dc_pose_mul(const double a[12], const double b[12], double c[12]);
+void dc_pose_id(double a[12]);
+
+//---- formulations ----
+
+int dyn_kinematics(dynb *b, fm_error *err);   /* dyn_kin.c: frames, S  */
+void dyn_tcp(dynb *b);                         /* dyn_kin.c: TCP, J, COM */
+int dyn_inertias(dynb *b, fm_error *err);     /* dyn_mass.c: I, Ic     */
+void dyn_mass(dynb *b);                        /* dyn_mass.c: M, F_grav */
+void dyn_bias(dynb *b);                        /* dyn_bias.c: h, Jdqd   */
+
+#endif

@@ -1,0 +1,283 @@
+/* model_sugar.c: expansion of the model file's sugar (tri-axial and
+ * torsional joint flexibility, segmented links) into plain bodies with one
+ * joint each, and the geometry both readers need.
+ *
+ * Every expanded frame is parallel to the body frame at zero deflection,
+ * so the only correction for what hangs below is a translation (tip_off).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "model_int.h"
+
+//---- geometry ----
+
+// x exactly 0 when it is rounding noise of 0, so that the generator's
+// pruning of zeros sees a zero
+static double snap0(double x)
+{
+    return fabs(x) < 1e-15 ? 0.0 : x;
+}
+
+// an angle exactly k*pi/2 when it is within rounding of it
+static double snap_angle(double x)
+{
+    double k = nearbyint(x / M_PI_2);
+    return fabs(x - k * M_PI_2) < 1e-12 ? k * M_PI_2 : x;
+}
+
+void fm_rpy_to_rot(const double rpy[3], double R[9])
+{
+    double cr = cos(rpy[0]), sr = sin(rpy[0]);
+    double cp = cos(rpy[1]), sp = sin(rpy[1]);
+    double cy = cos(rpy[2]), sy = sin(rpy[2]);
+    R[0] = cy * cp; R[1] = cy * sp * sr - sy * cr; R[2] = cy * sp * cr + sy * sr;
+    R[3] = sy * cp; R[4] = sy * sp * sr + cy * cr; R[5] = sy * sp * cr - cy * sr;
+    R[6] = -sp;     R[7] = cp * sr;                R[8] = cp * cr;
+}
+
+void fm_rot_to_rpy(const double R[9], double rpy[3])
+{
+    double cp = hypot(R[0], R[3]);
+    if (cp > 1e-9) {
+        rpy[0] = atan2(R[7], R[8]);
+        rpy[1] = atan2(-R[6], cp);
+        rpy[2] = atan2(R[3], R[0]);
+    } else {
+        // pitch +-pi/2: roll and yaw turn about the same axis; put it all
+        // in roll (R = Ry(p) Rx(r))
+        rpy[0] = atan2(-R[5], R[4]);
+        rpy[1] = R[6] < 0 ? M_PI_2 : -M_PI_2;
+        rpy[2] = 0;
+    }
+    for (int i = 0; i < 3; i++)
+        rpy[i] = snap0(snap_angle(rpy[i]));
+}
+
+void fm_mdh_origin(double alpha, double a, double d, double theta,
+                   double xyz[3], double rpy[3])
+{
+    // TransZ(d) commutes with the joint's own RotZ(q), so the joint frame
+    // is RotX(alpha) TransX(a) RotZ(theta) TransZ(d)
+    double ca = cos(alpha), sa = sin(alpha), ct = cos(theta), st = sin(theta);
+    xyz[0] = a;
+    xyz[1] = snap0(-sa * d);
+    xyz[2] = snap0(ca * d);
+    double R[9] = {ct, -st, 0, ca * st, ca * ct, -sa, sa * st, sa * ct, ca};
+    for (int i = 0; i < 9; i++)
+        R[i] = snap0(R[i]);
+    fm_rot_to_rpy(R, rpy);
+}
+
+//---- inertia ----
+
+// principal minors of the symmetric 3x3 (a b c ; b d e ; c e f) are all
+// >= -tol * scale^order
+static int psd3(double a, double d, double f, double b, double c, double e,
+                double tol, double s)
+{
+    double det = a * (d * f - e * e) - b * (b * f - c * e) + c * (b * e - d * c);
+    return a >= -tol * s && d >= -tol * s && f >= -tol * s &&
+           a * d - b * b >= -tol * s * s && a * f - c * c >= -tol * s * s &&
+           d * f - e * e >= -tol * s * s && det >= -tol * s * s * s;
+}
+
+int fm_inertia_check(const double I[6], const char **why)
+{
+    double xx = I[0], yy = I[1], zz = I[2], xy = I[3], xz = I[4], yz = I[5];
+    for (int i = 0; i < 6; i++)
+        if (!isfinite(I[i])) {
+            *why = "inertia is not finite";
+            return -1;
+        }
+    double det = xx * (yy * zz - yz * yz) - xy * (xy * zz - xz * yz) +
+                 xz * (xy * yz - yy * xz);
+    if (!(xx > 0 && xx * yy - xy * xy > 0 && det > 0)) {
+        *why = "inertia is not positive definite";
+        return -1;
+    }
+    // I = tr(S) E - S with S = sum m r r^T: physical iff S = tr(I)/2 E - I
+    // is positive semi-definite, which is the triangle inequality of the
+    // principal moments, checked without an eigen-decomposition
+    double h = 0.5 * (xx + yy + zz);
+    if (!psd3(h - xx, h - yy, h - zz, -xy, -xz, -yz, 1e-12, h)) {
+        *why = "principal moments of inertia violate the triangle "
+               "inequality (I1 + I2 >= I3)";
+        return -1;
+    }
+    return 0;
+}
+
+int fm_segment_split(double m, const double com[3], const double I[6],
+                     int n, int axis, double len, double (*com_j)[3],
+                     double Ij[6], const char **why)
+{
+    // centres evenly spread along the axis about the link's CoM, len/n
+    // apart; their parallel-axis share is (m/n) sum s_j^2 (E - e e^T) with
+    // sum s_j^2 = len^2 (n^2 - 1) / (12 n); what is left is shared equally
+    double sum_s2 = 0;
+    for (int j = 0; j < n; j++) {
+        double s = ((j + 0.5) / n - 0.5) * len;
+        for (int i = 0; i < 3; i++)
+            com_j[j][i] = com[i] + (i == axis ? s : 0);
+        sum_s2 += s * s;
+    }
+    double p = m / n * sum_s2;
+    for (int i = 0; i < 6; i++)
+        Ij[i] = I[i] / n;
+    for (int i = 0; i < 3; i++)
+        if (i != axis)
+            Ij[i] -= p / n;
+    if (fm_inertia_check(Ij, why)) {
+        *why = "the link's inertia is too small for a split into segments "
+               "over this length (each segment would be unphysical)";
+        return -1;
+    }
+    return 0;
+}
+
+//---- expansion ----
+
+// name = base + suffix, as a valid identifier, or an error at b
+static int make_name(mreader *r, const ybody *b, const char *prefix,
+                     const char *base, const char *suffix, char *out)
+{
+    int n = snprintf(out, FM_NAME_MAX, "%s%s%s", prefix, base, suffix);
+    if (n < 0 || n >= FM_NAME_MAX || !fm_ident_ok(out))
+        return fm_yerr(&r->doc, b->node, r->err, "name '%s%s%s' derived "
+                       "from body '%s' is too long or invalid", prefix,
+                       base, suffix, b->name);
+    return 0;
+}
+
+// an unactuated DOF on body i: its k_ and d_ parameters
+static int add_spring(mreader *r, const ybody *b, int i, double k, double d,
+                      yaml_node_t *at)
+{
+    char kn[FM_NAME_MAX], dn[FM_NAME_MAX];
+    const char *name = r->t->body[i].name;
+    if (make_name(r, b, "k_", name, "", kn) ||
+        make_name(r, b, "d_", name, "", dn))
+        return -1;
+    int kp = fm_mr_add_param(r, kn, k, FM_PARAM_STIFFNESS, at);
+    int dp = kp < 0 ? -1 : fm_mr_add_param(r, dn, d, FM_PARAM_DAMPING, at);
+    if (dp < 0)
+        return -1;
+    fm_body *x = &r->t->body[i];
+    x->actuated = 0;
+    x->k_param = kp;
+    x->d_param = dp;
+    return 0;
+}
+
+// a massless revolute spring frame about unit axis e, at the parent's origin
+static int add_flex_frame(mreader *r, const ybody *b, const char *suffix,
+                          const double e[3], enum fm_flex kind,
+                          const double off[3], double k, double d,
+                          yaml_node_t *at)
+{
+    char name[FM_NAME_MAX];
+    if (make_name(r, b, "", b->name, suffix, name))
+        return -1;
+    int parent = r->t->nbody - 1;
+    int i = fm_mr_add_body(r, name, b->node);
+    if (i < 0)
+        return -1;
+    fm_body *x = &r->t->body[i];
+    x->parent = parent;
+    x->joint = FM_JOINT_REVOLUTE;
+    memcpy(x->axis, e, sizeof x->axis);
+    memcpy(x->origin_xyz, off, sizeof x->origin_xyz);
+    x->flex = kind;
+    return add_spring(r, b, i, k, d, at);
+}
+
+static void put_inertial(fm_body *x, double m, int mp, const double c[3],
+                         const double I[6])
+{
+    x->mass = m;
+    x->mass_param = mp;
+    memcpy(x->com, c, sizeof x->com);
+    memcpy(x->inertia, I, sizeof x->inertia);
+}
+
+int fm_mr_expand(mreader *r, ybody *b, int parent)
+{
+    static const double ex[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    static const double zero[3] = {0, 0, 0};
+
+    // the joint itself, carrying the file's name
+    int i = fm_mr_add_body(r, b->name, b->node);
+    if (i < 0)
+        return -1;
+    fm_body *x = &r->t->body[i];
+    x->parent = parent;
+    x->joint = b->jtype;
+    memcpy(x->origin_xyz, b->xyz, sizeof x->origin_xyz);
+    memcpy(x->origin_rpy, b->rpy, sizeof x->origin_rpy);
+    memcpy(x->axis, b->axis, sizeof x->axis);
+    x->actuated = b->jtype != FM_JOINT_FIXED && b->actuated;
+    x->armature = x->actuated ? b->armature : 0;
+    if (b->jtype != FM_JOINT_FIXED && !b->actuated) {
+        x->flex = FM_FLEX_JOINT;
+        if (add_spring(r, b, i, b->k, b->d, b->node))
+            return -1;
+    }
+
+    // joint flexibility after the gearbox (paper eq. 10: z, then x, then y
+    // of the joint frame)
+    if (b->flex == YFLEX_TRIAXIAL) {
+        static const char *const sfx[3] = {"_z", "_x", "_y"};
+        static const int ax[3] = {2, 0, 1};
+        for (int a = 0; a < 3; a++)
+            if (add_flex_frame(r, b, sfx[a], ex[ax[a]], FM_FLEX_JOINT, zero,
+                               b->fk[a], b->fd[a], b->flex_node))
+                return -1;
+    } else if (b->flex == YFLEX_TORSIONAL) {
+        if (add_flex_frame(r, b, "_t", b->axis, FM_FLEX_JOINT, zero,
+                           b->fk[0], b->fd[0], b->flex_node))
+            return -1;
+    }
+
+    memset(b->tip_off, 0, sizeof b->tip_off);
+    if (!b->has_mass) {
+        b->tip = r->t->nbody - 1;
+        return 0;
+    }
+    if (b->nseg == 0) {
+        put_inertial(&r->t->body[r->t->nbody - 1], b->mass, b->mass_param,
+                     b->com, b->inertia);
+        b->tip = r->t->nbody - 1;
+        return 0;
+    }
+
+    // lumped link bending: segment j's frame sits at j*len/n along the
+    // axis, behind two springs about the perpendicular axes
+    double comj[FM_SEG_MAX][3], Ij[6];
+    const char *why;
+    int n = b->nseg, u = (b->seg_axis + 1) % 3, v = (b->seg_axis + 2) % 3;
+    if (fm_segment_split(b->mass, b->com, b->inertia, n, b->seg_axis,
+                         b->seg_len, comj, Ij, &why))
+        return fm_yerr(&r->doc, b->seg_node, r->err, "%s", why);
+    double step[3] = {0, 0, 0};
+    step[b->seg_axis] = b->seg_len / n;
+    put_inertial(&r->t->body[r->t->nbody - 1], b->mass / n, -1, comj[0], Ij);
+    for (int j = 1; j < n; j++) {
+        char su[16], sv[16];
+        snprintf(su, sizeof su, "_b%d%c", j, "xyz"[u]);
+        snprintf(sv, sizeof sv, "_b%d%c", j, "xyz"[v]);
+        if (add_flex_frame(r, b, su, ex[u], FM_FLEX_LINK, step, b->seg_k,
+                           b->seg_d, b->seg_node) ||
+            add_flex_frame(r, b, sv, ex[v], FM_FLEX_LINK, zero, b->seg_k,
+                           b->seg_d, b->seg_node))
+            return -1;
+        double c[3];
+        for (int a = 0; a < 3; a++)
+            c[a] = comj[j][a] - j * step[a];
+        put_inertial(&r->t->body[r->t->nbody - 1], b->mass / n, -1, c, Ij);
+    }
+    b->tip = r->t->nbody - 1;
+    b->tip_off[b->seg_axis] = (n - 1) * b->seg_len / n;
+    return 0;
+}

@@ -1,0 +1,607 @@
+/* model_yaml.c: the robot model file (docs/model-format.md) -> fm_topo.
+ *
+ * Two passes: every body is read and checked in file order (so errors come
+ * in reading order), then the tree is walked depth-first from the base,
+ * children in file order, and each body is expanded (model_sugar.c) into
+ * plain bodies.  That walk fixes the DOF order.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "model_int.h"
+
+//---- growing the topology ----
+
+int fm_mr_add_body(mreader *r, const char *name, yaml_node_t *at)
+{
+    fm_topo *t = r->t;
+    for (int i = 0; i < t->nbody; i++)
+        if (strcmp(t->body[i].name, name) == 0)
+            return fm_yerr(&r->doc, at, r->err, "body name '%s' is used "
+                           "twice (once made by the expansion of flexibility "
+                           "or segments)", name);
+    if (t->nbody == r->cap_body) {
+        int cap = r->cap_body ? 2 * r->cap_body : 16;
+        fm_body *nb = realloc(t->body, cap * sizeof *nb);
+        if (!nb) {
+            fm_error_set(r->err, FM_FAIL, "out of memory");
+            return -1;
+        }
+        t->body = nb;
+        r->cap_body = cap;
+    }
+    fm_body *b = &t->body[t->nbody];
+    memset(b, 0, sizeof *b);
+    strcpy(b->name, name);
+    b->parent = -1;
+    b->k_param = b->d_param = b->mass_param = -1;
+    b->line = fm_yline(at);
+    b->col = fm_ycol(at);
+    return t->nbody++;
+}
+
+int fm_mr_add_param(mreader *r, const char *name, double value,
+                    enum fm_param_kind kind, yaml_node_t *at)
+{
+    fm_topo *t = r->t;
+    for (int i = 0; i < t->nparam; i++)
+        if (strcmp(t->param[i].name, name) == 0)
+            return fm_yerr(&r->doc, at, r->err, "parameter '%s' is defined "
+                           "twice", name);
+    if (t->nparam == r->cap_param) {
+        int cap = r->cap_param ? 2 * r->cap_param : 16;
+        fm_param *np = realloc(t->param, cap * sizeof *np);
+        if (!np) {
+            fm_error_set(r->err, FM_FAIL, "out of memory");
+            return -1;
+        }
+        t->param = np;
+        r->cap_param = cap;
+    }
+    fm_param *p = &t->param[t->nparam];
+    memset(p, 0, sizeof *p);
+    strcpy(p->name, name);
+    p->value = value;
+    p->kind = kind;
+    return t->nparam++;
+}
+
+static int find_param(const fm_topo *t, const char *name)
+{
+    for (int i = 0; i < t->nparam; i++)
+        if (strcmp(t->param[i].name, name) == 0)
+            return i;
+    return -1;
+}
+
+//---- small typed reads ----
+
+// an optional number under key: untouched when absent
+static int opt_num(mreader *r, yaml_node_t *map, const char *key,
+                   double lo, double hi, double *out)
+{
+    yaml_node_t *n = fm_ymap_get(&r->doc, map, key);
+    return n ? fm_ynum_range(&r->doc, n, lo, hi, out, r->err) : 0;
+}
+
+static int need_num(mreader *r, yaml_node_t *map, const char *key,
+                    double lo, double hi, double *out)
+{
+    yaml_node_t *n = fm_ymap_need(&r->doc, map, key, r->err);
+    return n ? fm_ynum_range(&r->doc, n, lo, hi, out, r->err) : -1;
+}
+
+// a stiffness (> 0) and a damping (>= 0)
+static int need_kd(mreader *r, yaml_node_t *map, const char *kk,
+                   const char *dk, double *k, double *d)
+{
+    if (need_num(r, map, kk, 0, INFINITY, k) ||
+        need_num(r, map, dk, 0, INFINITY, d))
+        return -1;
+    if (*k == 0)
+        return fm_yerr(&r->doc, fm_ymap_get(&r->doc, map, kk), r->err,
+                       "a stiffness must be positive");
+    return 0;
+}
+
+// a direction: normalised; zero or non-finite is an error
+static int read_axis(mreader *r, yaml_node_t *n, double e[3])
+{
+    if (fm_yvec(&r->doc, n, e, 3, r->err))
+        return -1;
+    double len = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    if (!(len > 1e-9) || !isfinite(len))
+        return fm_yerr(&r->doc, n, r->err, "an axis must be a non-zero "
+                       "direction");
+    for (int i = 0; i < 3; i++)
+        e[i] /= len;
+    return 0;
+}
+
+//---- joints ----
+
+static int read_origin(mreader *r, yaml_node_t *n, ybody *b, int *mdh)
+{
+    static const char *const keys[] = {"xyz", "rpy", "mdh", NULL};
+    if (fm_ymap_check(&r->doc, n, keys, r->err))
+        return -1;
+    yaml_node_t *xyz = fm_ymap_get(&r->doc, n, "xyz");
+    yaml_node_t *rpy = fm_ymap_get(&r->doc, n, "rpy");
+    yaml_node_t *dh = fm_ymap_get(&r->doc, n, "mdh");
+    *mdh = dh != NULL;
+    if (dh) {
+        if (xyz || rpy)
+            return fm_yerr(&r->doc, xyz ? xyz : rpy, r->err, "'mdh' "
+                           "replaces 'xyz' and 'rpy': give one or the other");
+        double p[4]; // alpha_{i-1}, a_{i-1}, d_i, theta offset
+        if (fm_yvec(&r->doc, dh, p, 4, r->err))
+            return -1;
+        fm_mdh_origin(p[0], p[1], p[2], p[3], b->xyz, b->rpy);
+        return 0;
+    }
+    if (xyz && fm_yvec(&r->doc, xyz, b->xyz, 3, r->err))
+        return -1;
+    if (rpy && fm_yvec(&r->doc, rpy, b->rpy, 3, r->err))
+        return -1;
+    return 0;
+}
+
+static int read_joint(mreader *r, yaml_node_t *n, ybody *b)
+{
+    static const char *const types[] = {"fixed", "revolute", "prismatic",
+                                        NULL};
+    static const enum fm_joint jt[] = {FM_JOINT_FIXED, FM_JOINT_REVOLUTE,
+                                       FM_JOINT_PRISMATIC};
+    static const char *const fixed_keys[] = {"type", "origin", NULL};
+    static const char *const moving_keys[] = {"type", "origin", "axis",
+                                              "actuated", "armature", "k",
+                                              "d", NULL};
+    int type;
+    yaml_node_t *tn = fm_ymap_need(&r->doc, n, "type", r->err);
+    if (!tn || fm_yenum(&r->doc, tn, types, &type, r->err))
+        return -1;
+    b->jtype = jt[type];
+    if (fm_ymap_check(&r->doc, n, b->jtype == FM_JOINT_FIXED ? fixed_keys
+                                                              : moving_keys,
+                      r->err))
+        return -1;
+    int mdh = 0;
+    yaml_node_t *on = fm_ymap_get(&r->doc, n, "origin");
+    if (on && read_origin(r, on, b, &mdh))
+        return -1;
+    if (b->jtype == FM_JOINT_FIXED)
+        return 0;
+
+    // modified DH puts every joint axis on z
+    yaml_node_t *an = fm_ymap_get(&r->doc, n, "axis");
+    if (!an && mdh) {
+        b->axis[2] = 1;
+    } else {
+        an = fm_ymap_need(&r->doc, n, "axis", r->err);
+        if (!an || read_axis(r, an, b->axis))
+            return -1;
+    }
+    b->actuated = 1;
+    yaml_node_t *act = fm_ymap_get(&r->doc, n, "actuated");
+    if (act && fm_ybool(&r->doc, act, &b->actuated, r->err))
+        return -1;
+    yaml_node_t *arm = fm_ymap_get(&r->doc, n, "armature");
+    yaml_node_t *kn = fm_ymap_get(&r->doc, n, "k");
+    yaml_node_t *dn = fm_ymap_get(&r->doc, n, "d");
+    if (b->actuated) {
+        if (kn || dn)
+            return fm_yerr(&r->doc, kn ? kn : dn, r->err, "'k' and 'd' "
+                           "belong to an unactuated joint (actuated: "
+                           "false); for gearbox flexibility use 'flex'");
+        return opt_num(r, n, "armature", 0, INFINITY, &b->armature);
+    }
+    if (arm)
+        return fm_yerr(&r->doc, arm, r->err, "an armature belongs to an "
+                       "actuated joint; this one is unactuated");
+    if (!kn)
+        return fm_yerr(&r->doc, n, r->err, "an unactuated joint needs a "
+                       "stiffness 'k' and a damping 'd'");
+    return need_kd(r, n, "k", "d", &b->k, &b->d);
+}
+
+static int read_flex(mreader *r, yaml_node_t *n, ybody *b)
+{
+    static const char *const keys[] = {"triaxial", "torsional", NULL};
+    static const char *const tri_keys[] = {"kz", "kx", "ky", "dz", "dx",
+                                           "dy", NULL};
+    static const char *const tor_keys[] = {"k", "d", NULL};
+    b->flex_node = n;
+    if (fm_ymap_check(&r->doc, n, keys, r->err))
+        return -1;
+    if (fm_ymap_len(n) != 1)
+        return fm_yerr(&r->doc, n, r->err, "'flex' takes exactly one of "
+                       "'triaxial' or 'torsional'");
+    if (b->jtype != FM_JOINT_REVOLUTE || !b->actuated)
+        return fm_yerr(&r->doc, n, r->err, "joint flexibility follows an "
+                       "actuated revolute joint");
+    yaml_node_t *tri = fm_ymap_get(&r->doc, n, "triaxial");
+    if (tri) {
+        b->flex = YFLEX_TRIAXIAL;
+        if (fm_ymap_check(&r->doc, tri, tri_keys, r->err))
+            return -1;
+        return need_kd(r, tri, "kz", "dz", &b->fk[0], &b->fd[0]) ||
+               need_kd(r, tri, "kx", "dx", &b->fk[1], &b->fd[1]) ||
+               need_kd(r, tri, "ky", "dy", &b->fk[2], &b->fd[2]) ? -1 : 0;
+    }
+    yaml_node_t *tor = fm_ymap_get(&r->doc, n, "torsional");
+    b->flex = YFLEX_TORSIONAL;
+    if (fm_ymap_check(&r->doc, tor, tor_keys, r->err))
+        return -1;
+    return need_kd(r, tor, "k", "d", &b->fk[0], &b->fd[0]);
+}
+
+//---- inertial ----
+
+static int read_mass(mreader *r, yaml_node_t *n, ybody *b)
+{
+    static const char *const keys[] = {"param", "value", NULL};
+    b->has_mass = 1;
+    b->mass_node = n;
+    if (!fm_yis_map(n)) {
+        if (fm_ynum(&r->doc, n, &b->mass, r->err))
+            return -1;
+        if (!(b->mass > 0))
+            return fm_yerr(&r->doc, n, r->err, "a mass must be positive "
+                           "(leave it out for a massless frame)");
+        return 0;
+    }
+    // a payload: the mass is a runtime parameter
+    if (fm_ymap_check(&r->doc, n, keys, r->err))
+        return -1;
+    char name[FM_NAME_MAX];
+    yaml_node_t *pn = fm_ymap_need(&r->doc, n, "param", r->err);
+    if (!pn || fm_yident(&r->doc, pn, name, sizeof name, r->err))
+        return -1;
+    yaml_node_t *vn = fm_ymap_get(&r->doc, n, "value");
+    int i = find_param(r->t, name);
+    if (i >= 0 && vn)
+        return fm_yerr(&r->doc, vn, r->err, "parameter '%s' already has a "
+                       "value under 'parameters'", name);
+    if (i < 0 && !vn)
+        return fm_yerr(&r->doc, pn, r->err, "unknown parameter '%s': give "
+                       "it a 'value' here or list it under 'parameters'",
+                       name);
+    if (i < 0) {
+        double v;
+        if (fm_ynum(&r->doc, vn, &v, r->err))
+            return -1;
+        if ((i = fm_mr_add_param(r, name, v, FM_PARAM_MASS, pn)) < 0)
+            return -1;
+    }
+    r->t->param[i].kind = FM_PARAM_MASS;
+    b->mass = r->t->param[i].value;
+    b->mass_param = i;
+    if (!(b->mass > 0))
+        return fm_yerr(&r->doc, vn ? vn : pn, r->err, "a mass must be "
+                       "positive");
+    return 0;
+}
+
+static int read_inertia(mreader *r, yaml_node_t *n, ybody *b)
+{
+    static const char *const keys[] = {"xx", "yy", "zz", "xy", "xz", "yz",
+                                       NULL};
+    if (fm_ymap_check(&r->doc, n, keys, r->err))
+        return -1;
+    for (int i = 0; i < 6; i++) {
+        int r_ = i < 3 ? need_num(r, n, keys[i], -INFINITY, INFINITY,
+                                  &b->inertia[i])
+                       : opt_num(r, n, keys[i], -INFINITY, INFINITY,
+                                 &b->inertia[i]);
+        if (r_)
+            return -1;
+    }
+    const char *why;
+    if (fm_inertia_check(b->inertia, &why))
+        return fm_yerr(&r->doc, n, r->err, "%s", why);
+    return 0;
+}
+
+static int read_segments(mreader *r, yaml_node_t *n, ybody *b)
+{
+    static const char *const keys[] = {"n", "axis", "length", "k", "d", NULL};
+    static const char *const axes[] = {"x", "y", "z", NULL};
+    b->seg_node = n;
+    if (fm_ymap_check(&r->doc, n, keys, r->err))
+        return -1;
+    long ns;
+    yaml_node_t *nn = fm_ymap_need(&r->doc, n, "n", r->err);
+    if (!nn || fm_yint(&r->doc, nn, 2, FM_SEG_MAX, &ns, r->err))
+        return -1;
+    b->nseg = (int)ns;
+    yaml_node_t *an = fm_ymap_need(&r->doc, n, "axis", r->err);
+    if (!an || fm_yenum(&r->doc, an, axes, &b->seg_axis, r->err))
+        return -1;
+    if (need_num(r, n, "length", 0, INFINITY, &b->seg_len))
+        return -1;
+    if (!(b->seg_len > 0))
+        return fm_yerr(&r->doc, fm_ymap_get(&r->doc, n, "length"), r->err,
+                       "a length must be positive");
+    if (need_kd(r, n, "k", "d", &b->seg_k, &b->seg_d))
+        return -1;
+    if (!b->has_mass)
+        return fm_yerr(&r->doc, n, r->err, "segments split a body's mass: "
+                       "give it a 'mass' and an 'inertia'");
+    if (b->mass_param >= 0)
+        return fm_yerr(&r->doc, n, r->err, "a segmented link needs a fixed "
+                       "mass, not a parameter");
+    return 0;
+}
+
+//---- bodies ----
+
+static int read_body(mreader *r, yaml_node_t *n, ybody *b)
+{
+    static const char *const keys[] = {"name", "parent", "joint", "flex",
+                                       "mass", "com", "inertia", "segments",
+                                       NULL};
+    memset(b, 0, sizeof *b);
+    b->node = n;
+    b->mass_param = -1;
+    if (fm_ymap_check(&r->doc, n, keys, r->err))
+        return -1;
+    yaml_node_t *nn = fm_ymap_need(&r->doc, n, "name", r->err);
+    if (!nn || fm_yident(&r->doc, nn, b->name, sizeof b->name, r->err))
+        return -1;
+    if (strcmp(b->name, "base") == 0)
+        return fm_yerr(&r->doc, nn, r->err, "'base' names the world frame; "
+                       "choose another body name");
+    b->parent_node = fm_ymap_need(&r->doc, n, "parent", r->err);
+    yaml_node_t *jn = fm_ymap_need(&r->doc, n, "joint", r->err);
+    if (!b->parent_node || !jn || read_joint(r, jn, b))
+        return -1;
+    yaml_node_t *fn = fm_ymap_get(&r->doc, n, "flex");
+    if (fn && read_flex(r, fn, b))
+        return -1;
+    yaml_node_t *mn = fm_ymap_get(&r->doc, n, "mass");
+    if (mn && read_mass(r, mn, b))
+        return -1;
+    yaml_node_t *cn = fm_ymap_get(&r->doc, n, "com");
+    yaml_node_t *in = fm_ymap_get(&r->doc, n, "inertia");
+    if ((cn || in) && !b->has_mass)
+        return fm_yerr(&r->doc, cn ? cn : in, r->err, "'%s' without a "
+                       "'mass'", cn ? "com" : "inertia");
+    if (cn && fm_yvec(&r->doc, cn, b->com, 3, r->err))
+        return -1;
+    if (in && read_inertia(r, in, b))
+        return -1;
+    yaml_node_t *sn = fm_ymap_get(&r->doc, n, "segments");
+    return sn ? read_segments(r, sn, b) : 0;
+}
+
+// each body's parent by name; duplicate names
+static int link_parents(mreader *r)
+{
+    for (int i = 0; i < r->nyb; i++) {
+        ybody *b = &r->yb[i];
+        for (int j = 0; j < i; j++)
+            if (strcmp(r->yb[j].name, b->name) == 0)
+                return fm_yerr(&r->doc, fm_ymap_get(&r->doc, b->node,
+                                                    "name"), r->err,
+                               "duplicate body name '%s' (first at line "
+                               "%d)", b->name, fm_yline(r->yb[j].node));
+    }
+    for (int i = 0; i < r->nyb; i++) {
+        ybody *b = &r->yb[i];
+        char pname[FM_NAME_MAX];
+        if (fm_ystr(&r->doc, b->parent_node, pname, sizeof pname, r->err))
+            return -1;
+        b->parent = -2;
+        if (strcmp(pname, "base") == 0)
+            b->parent = -1;
+        for (int j = 0; j < r->nyb && b->parent == -2; j++)
+            if (strcmp(r->yb[j].name, pname) == 0)
+                b->parent = j;
+        if (b->parent == -2)
+            return fm_yerr(&r->doc, b->parent_node, r->err, "unknown parent "
+                           "'%s' (a body name or 'base')", pname);
+    }
+    return 0;
+}
+
+// depth-first from the base, children in file order, expanding each body
+static int walk_tree(mreader *r)
+{
+    int n = r->nyb, rc = 0;
+    int *stack = malloc((n + 1) * sizeof *stack);
+    char *seen = calloc(n + 1, 1);
+    if (!stack || !seen) {
+        free(stack);
+        free(seen);
+        fm_error_set(r->err, FM_FAIL, "out of memory");
+        return -1;
+    }
+    // roots pushed in reverse so that the first in the file comes out first
+    int top = 0;
+    for (int i = n - 1; i >= 0; i--)
+        if (r->yb[i].parent == -1)
+            stack[top++] = i;
+    while (top > 0 && rc == 0) {
+        int i = stack[--top];
+        ybody *b = &r->yb[i];
+        seen[i] = 1;
+        int parent = -1;
+        if (b->parent >= 0) {
+            const ybody *p = &r->yb[b->parent];
+            parent = p->tip;
+            for (int a = 0; a < 3; a++)
+                b->xyz[a] -= p->tip_off[a];
+        }
+        rc = fm_mr_expand(r, b, parent);
+        for (int j = n - 1; j >= 0 && rc == 0; j--)
+            if (r->yb[j].parent == i)
+                stack[top++] = j;
+    }
+    // whatever the walk did not reach hangs from a loop of parents
+    for (int i = 0; i < n && rc == 0; i++)
+        if (!seen[i])
+            rc = fm_yerr(&r->doc, r->yb[i].parent_node, r->err, "body '%s' "
+                         "is part of a cycle of parents (it never reaches "
+                         "'base')", r->yb[i].name);
+    free(stack);
+    free(seen);
+    return rc;
+}
+
+//---- the rest of the file ----
+
+static int read_parameters(mreader *r, yaml_node_t *n)
+{
+    if (!fm_yis_map(n))
+        return fm_yerr(&r->doc, n, r->err, "'parameters' is a mapping of "
+                       "names to values");
+    for (int i = 0; i < fm_ymap_len(n); i++) {
+        char name[FM_NAME_MAX];
+        double v;
+        yaml_node_t *k = fm_ymap_key_at(&r->doc, n, i);
+        if (fm_yident(&r->doc, k, name, sizeof name, r->err) ||
+            fm_ynum(&r->doc, fm_ymap_val_at(&r->doc, n, i), &v, r->err) ||
+            fm_mr_add_param(r, name, v, FM_PARAM_OTHER, k) < 0)
+            return -1;
+    }
+    return 0;
+}
+
+static const ybody *find_ybody(const mreader *r, const char *name)
+{
+    for (int i = 0; i < r->nyb; i++)
+        if (strcmp(r->yb[i].name, name) == 0)
+            return &r->yb[i];
+    return NULL;
+}
+
+static int read_tcp(mreader *r, yaml_node_t *n)
+{
+    static const char *const keys[] = {"body", "xyz", "rpy", NULL};
+    if (fm_ymap_check(&r->doc, n, keys, r->err))
+        return -1;
+    char name[FM_NAME_MAX];
+    yaml_node_t *bn = fm_ymap_need(&r->doc, n, "body", r->err);
+    if (!bn || fm_ystr(&r->doc, bn, name, sizeof name, r->err))
+        return -1;
+    const ybody *b = find_ybody(r, name);
+    if (!b)
+        return fm_yerr(&r->doc, bn, r->err, "unknown TCP body '%s'", name);
+    fm_topo *t = r->t;
+    yaml_node_t *xyz = fm_ymap_get(&r->doc, n, "xyz");
+    yaml_node_t *rpy = fm_ymap_get(&r->doc, n, "rpy");
+    if ((xyz && fm_yvec(&r->doc, xyz, t->tcp_xyz, 3, r->err)) ||
+        (rpy && fm_yvec(&r->doc, rpy, t->tcp_rpy, 3, r->err)))
+        return -1;
+    t->tcp_body = b->tip;
+    for (int a = 0; a < 3; a++)
+        t->tcp_xyz[a] -= b->tip_off[a];
+    return 0;
+}
+
+static int read_poses(mreader *r, yaml_node_t *n)
+{
+    fm_topo *t = r->t;
+    if (!fm_yis_map(n))
+        return fm_yerr(&r->doc, n, r->err, "'poses' is a mapping of names "
+                       "to joint values");
+    int nact = 0;
+    for (int i = 0; i < t->nbody; i++)
+        nact += t->body[i].joint != FM_JOINT_FIXED && t->body[i].actuated;
+    int np = fm_ymap_len(n);
+    t->pose = calloc(np ? np : 1, sizeof *t->pose);
+    if (!t->pose) {
+        fm_error_set(r->err, FM_FAIL, "out of memory");
+        return -1;
+    }
+    for (int i = 0; i < np; i++) {
+        fm_pose *p = &t->pose[i];
+        yaml_node_t *k = fm_ymap_key_at(&r->doc, n, i);
+        yaml_node_t *v = fm_ymap_val_at(&r->doc, n, i);
+        if (fm_yident(&r->doc, k, p->name, sizeof p->name, r->err))
+            return -1;
+        if (fm_yseq_len(v) != nact || !fm_yis_seq(v))
+            return fm_yerr(&r->doc, v, r->err, "pose '%s' needs %d values, "
+                           "one per actuated joint in DOF order, got %d",
+                           p->name, nact, fm_yseq_len(v));
+        if (!(p->q = malloc((nact ? nact : 1) * sizeof *p->q))) {
+            fm_error_set(r->err, FM_FAIL, "out of memory");
+            return -1;
+        }
+        t->npose = i + 1;
+        if (fm_yvec(&r->doc, v, p->q, nact, r->err))
+            return -1;
+    }
+    return 0;
+}
+
+static int read_model(mreader *r)
+{
+    static const char *const keys[] = {"name", "description", "gravity",
+                                       "parameters", "bodies", "tcp",
+                                       "poses", NULL};
+    fm_topo *t = r->t;
+    yaml_node_t *root = fm_ydoc_root(&r->doc);
+    if (fm_ymap_check(&r->doc, root, keys, r->err))
+        return -1;
+    yaml_node_t *nn = fm_ymap_need(&r->doc, root, "name", r->err);
+    if (!nn || fm_yident(&r->doc, nn, t->name, sizeof t->name, r->err))
+        return -1;
+    yaml_node_t *desc = fm_ymap_get(&r->doc, root, "description");
+    if (desc && !fm_yis_scalar(desc))
+        return fm_yerr(&r->doc, desc, r->err, "'description' is text");
+    t->gravity[2] = -9.81;
+    yaml_node_t *g = fm_ymap_get(&r->doc, root, "gravity");
+    if (g && fm_yvec(&r->doc, g, t->gravity, 3, r->err))
+        return -1;
+    yaml_node_t *pn = fm_ymap_get(&r->doc, root, "parameters");
+    if (pn && read_parameters(r, pn))
+        return -1;
+
+    yaml_node_t *bn = fm_ymap_need(&r->doc, root, "bodies", r->err);
+    if (!bn)
+        return -1;
+    if (!fm_yis_seq(bn) || fm_yseq_len(bn) == 0)
+        return fm_yerr(&r->doc, bn, r->err, "'bodies' is a non-empty list");
+    r->nyb = fm_yseq_len(bn);
+    if (!(r->yb = calloc(r->nyb, sizeof *r->yb))) {
+        fm_error_set(r->err, FM_FAIL, "out of memory");
+        return -1;
+    }
+    for (int i = 0; i < r->nyb; i++)
+        if (read_body(r, fm_yseq_at(&r->doc, bn, i), &r->yb[i]))
+            return -1;
+    if (link_parents(r) || walk_tree(r))
+        return -1;
+    if (fm_topo_ndof(t) == 0)
+        return fm_yerr(&r->doc, bn, r->err, "the model has no degree of "
+                       "freedom (every joint is fixed)");
+
+    yaml_node_t *tn = fm_ymap_need(&r->doc, root, "tcp", r->err);
+    if (!tn || read_tcp(r, tn))
+        return -1;
+    yaml_node_t *po = fm_ymap_get(&r->doc, root, "poses");
+    return po ? read_poses(r, po) : 0;
+}
+
+int fm_topo_read_yaml(const char *path, fm_topo *t, fm_error *err)
+{
+    mreader r;
+    memset(&r, 0, sizeof r);
+    memset(t, 0, sizeof *t);
+    r.err = err;
+    r.t = t;
+    if (fm_ydoc_load(&r.doc, path, err))
+        return -1;
+    snprintf(t->source, sizeof t->source, "%s", path);
+    int rc = read_model(&r);
+    free(r.yb);
+    fm_ydoc_free(&r.doc);
+    if (rc) {
+        if (err && err->code == FM_OK)
+            fm_error_set(err, FM_FAIL, "%s: cannot read the model", path);
+        fm_topo_free(t);
+    }
+    return rc;
+}

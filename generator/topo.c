@@ -1,0 +1,133 @@
+/* topo.c: the robot topology: sizes, the rigid copy, and the name rule
+ * that keeps input files from injecting anything into generated C. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "topo.h"
+
+//---- names ----
+
+// C11 keywords, the arguments of every generated kernel, the math.h names
+// the generated code may call, and macros it may see
+static const char *const reserved[] = {
+    "auto", "break", "case", "char", "const", "continue", "default", "do",
+    "double", "else", "enum", "extern", "float", "for", "goto", "if",
+    "inline", "int", "long", "register", "restrict", "return", "short",
+    "signed", "sizeof", "static", "struct", "switch", "typedef", "union",
+    "unsigned", "void", "volatile", "while", "asm", "typeof",
+    "q", "qd", "p", "out", "w",
+    "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh",
+    "tanh", "exp", "exp2", "log", "log2", "log10", "pow", "sqrt", "cbrt",
+    "hypot", "fabs", "floor", "ceil", "fmod", "round", "trunc", "fmin",
+    "fmax", "fma", "copysign", "sincos", "isnan", "isinf", "isfinite",
+    "signbit", "main", "NULL", "NAN", "INFINITY", "HUGE_VAL", "M_PI",
+    "errno", "size_t", "math",
+    NULL,
+};
+
+int fm_ident_ok(const char *s)
+{
+    size_t n = s ? strlen(s) : 0;
+    if (n == 0 || n >= FM_NAME_MAX)
+        return 0;
+    for (size_t i = 0; i < n; i++) {
+        char c = s[i];
+        int alpha = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                    c == '_';
+        if (!alpha && !(i > 0 && c >= '0' && c <= '9'))
+            return 0;
+    }
+    // reserved to the implementation by the C standard, and to flexmill
+    if (s[0] == '_' && (s[1] == '_' || (s[1] >= 'A' && s[1] <= 'Z')))
+        return 0;
+    if (strncmp(s, "fm_", 3) == 0 || strncmp(s, "FM_", 3) == 0)
+        return 0;
+    for (int i = 0; reserved[i]; i++)
+        if (strcmp(s, reserved[i]) == 0)
+            return 0;
+    return 1;
+}
+
+//---- sizes ----
+
+void fm_topo_free(fm_topo *t)
+{
+    if (!t)
+        return;
+    free(t->body);
+    free(t->param);
+    for (int i = 0; i < t->npose; i++)
+        free(t->pose[i].q);
+    free(t->pose);
+    memset(t, 0, sizeof *t);
+}
+
+int fm_topo_ndof(const fm_topo *t)
+{
+    int n = 0;
+    for (int i = 0; i < t->nbody; i++)
+        n += t->body[i].joint != FM_JOINT_FIXED;
+    return n;
+}
+
+int fm_topo_dof_of_body(const fm_topo *t, int body)
+{
+    if (body < 0 || body >= t->nbody ||
+        t->body[body].joint == FM_JOINT_FIXED)
+        return -1;
+    int k = 0;
+    for (int i = 0; i < body; i++)
+        k += t->body[i].joint != FM_JOINT_FIXED;
+    return k;
+}
+
+//---- the rigid model ----
+
+int fm_topo_rigid(const fm_topo *t, fm_topo *out, fm_error *err)
+{
+    memset(out, 0, sizeof *out);
+    memcpy(out->name, t->name, sizeof out->name);
+    memcpy(out->source, t->source, sizeof out->source);
+    out->tcp_body = t->tcp_body;
+    memcpy(out->tcp_xyz, t->tcp_xyz, sizeof out->tcp_xyz);
+    memcpy(out->tcp_rpy, t->tcp_rpy, sizeof out->tcp_rpy);
+    memcpy(out->gravity, t->gravity, sizeof out->gravity);
+
+    int nact = 0;
+    for (int i = 0; i < t->nbody; i++)
+        nact += t->body[i].joint != FM_JOINT_FIXED && t->body[i].actuated;
+
+    out->body = malloc((t->nbody ? t->nbody : 1) * sizeof *out->body);
+    out->param = malloc((t->nparam ? t->nparam : 1) * sizeof *out->param);
+    out->pose = calloc(t->npose ? t->npose : 1, sizeof *out->pose);
+    if (!out->body || !out->param || !out->pose)
+        goto oom;
+    memcpy(out->body, t->body, t->nbody * sizeof *out->body);
+    memcpy(out->param, t->param, t->nparam * sizeof *out->param);
+    out->nbody = t->nbody;
+    out->nparam = t->nparam;
+
+    // a frozen spring is a fixed joint at zero deflection: the frames it
+    // separated now fold into one body for free
+    for (int i = 0; i < out->nbody; i++) {
+        fm_body *b = &out->body[i];
+        if (b->joint != FM_JOINT_FIXED && !b->actuated) {
+            b->joint = FM_JOINT_FIXED;
+            b->flex = FM_FLEX_NONE;
+            b->k_param = b->d_param = -1;
+        }
+    }
+    for (int i = 0; i < t->npose; i++) {
+        out->pose[i].q = malloc((nact ? nact : 1) * sizeof(double));
+        if (!out->pose[i].q)
+            goto oom;
+        memcpy(out->pose[i].name, t->pose[i].name, sizeof out->pose[i].name);
+        memcpy(out->pose[i].q, t->pose[i].q, nact * sizeof(double));
+        out->npose = i + 1;
+    }
+    return 0;
+oom:
+    fm_topo_free(out);
+    fm_error_set(err, FM_FAIL, "out of memory copying the topology");
+    return -1;
+}

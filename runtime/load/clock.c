@@ -1,0 +1,11 @@
+/* clock.c: wall time for progress reports and benchmarks */
+#include <time.h>
+
+#include "load.h"
+
+double fm_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}

@@ -1,0 +1,181 @@
+/* load.c: topology -> generated code -> compiled fm_model */
+#include <stdlib.h>
+#include <string.h>
+
+#include "emit.h"
+#include "load.h"
+#include "topo.h"
+
+//---- source ----
+
+char *fm_code_source(const fm_code *c, fm_error *err)
+{
+    char inc[FM_NAME_MAX + 32];
+    snprintf(inc, sizeof inc, "#include \"%s.h\"", c->prefix);
+    const char *at = strstr(c->c_src, inc);
+    size_t nc = strlen(c->c_src);
+    size_t nh = at && c->h_src ? strlen(c->h_src) : 0;
+    char *s = malloc(nc + nh + 2);
+    if (!s) {
+        fm_error_set(err, FM_FAIL, "out of memory");
+        return NULL;
+    }
+    if (!at || !c->h_src) {
+        memcpy(s, c->c_src, nc + 1);
+        return s;
+    }
+    // the header in place of its #include line, so line numbers of the
+    // combined text are what the compiler reports
+    size_t head = (size_t)(at - c->c_src);
+    const char *rest = at + strlen(inc);
+    memcpy(s, c->c_src, head);
+    memcpy(s + head, c->h_src, nh);
+    size_t n = head + nh;
+    if (nh && c->h_src[nh - 1] != '\n' && *rest != '\n')
+        s[n++] = '\n';
+    memcpy(s + n, rest, strlen(rest) + 1);
+    return s;
+}
+
+//---- model ----
+
+void fm_model_free(fm_model *m)
+{
+    if (!m)
+        return;
+    for (int v = 0; v < 2; v++)
+        fm_compiled_free(m->backend, m->code[v]);
+    free(m->dof_name);
+    free(m->dof_actuated);
+    free(m->act_dof);
+    free(m->dof_flex);
+    free(m->param_name);
+    free(m->param_default);
+    free(m);
+}
+
+int fm_model_param(const fm_model *m, const char *name)
+{
+    for (int i = 0; i < m->nparam; i++)
+        if (!strcmp(m->param_name[i], name))
+            return i;
+    return -1;
+}
+
+// names, DOF classes and parameters, from the topology
+static int fill_meta(fm_model *m, const fm_topo *t, fm_error *err)
+{
+    snprintf(m->name, sizeof m->name, "%s", t->name);
+    m->ndof = fm_topo_ndof(t);
+    m->nparam = t->nparam;
+    int n = m->ndof > 0 ? m->ndof : 1, np = m->nparam > 0 ? m->nparam : 1;
+    m->dof_name = calloc(n, sizeof *m->dof_name);
+    m->dof_actuated = calloc(n, sizeof *m->dof_actuated);
+    m->act_dof = calloc(n, sizeof *m->act_dof);
+    m->dof_flex = calloc(n, sizeof *m->dof_flex);
+    m->param_name = calloc(np, sizeof *m->param_name);
+    m->param_default = calloc(np, sizeof *m->param_default);
+    if (!m->dof_name || !m->dof_actuated || !m->act_dof || !m->dof_flex ||
+        !m->param_name || !m->param_default) {
+        fm_error_set(err, FM_FAIL, "out of memory");
+        return FM_FAIL;
+    }
+    for (int b = 0; b < t->nbody; b++) {
+        int i = fm_topo_dof_of_body(t, b);
+        if (i < 0)
+            continue;
+        snprintf(m->dof_name[i], FM_NAME_MAX, "%s", t->body[b].name);
+        m->dof_actuated[i] = t->body[b].actuated;
+        m->dof_flex[i] = t->body[b].actuated ? FM_FLEX_NONE : t->body[b].flex;
+    }
+    m->nact = 0;
+    for (int i = 0; i < m->ndof; i++)
+        if (m->dof_actuated[i])
+            m->act_dof[m->nact++] = i;
+    for (int i = 0; i < m->nparam; i++) {
+        snprintf(m->param_name[i], FM_NAME_MAX, "%s", t->param[i].name);
+        m->param_default[i] = t->param[i].value;
+    }
+    return FM_OK;
+}
+
+// generate one variant and compile it with the chosen backend
+static int build_variant(fm_model *m, const fm_topo *t, int rigid,
+                         const fm_load_opts *opts, fm_load_stats *st,
+                         fm_error *err)
+{
+    fm_code code;
+    memset(&code, 0, sizeof code);
+    double t0 = fm_now();
+    if (fm_generate(t, rigid, NULL, &code, err)) {
+        fm_code_free(&code);
+        return FM_FAIL;
+    }
+    double t1 = fm_now();
+    fm_kernels *k = rigid ? &m->rigid : &m->flex;
+    int want = rigid ? m->nact : m->ndof;
+    int rc = FM_FAIL;
+    char *src = NULL;
+    if (code.ndof != want) {
+        fm_error_set(err, FM_FAIL, "generated %s has %d DOFs, expected %d",
+                     code.prefix, code.ndof, want);
+        goto done;
+    }
+    if (!(src = fm_code_source(&code, err)))
+        goto done;
+    if (opts->backend == FM_BACKEND_CC)
+        rc = fm_compile_cc(src, code.prefix, opts->cache_dir, opts->verbose,
+                           k->fn, &m->code[rigid], &st->cc_built[rigid],
+                           st->cc_path[rigid], sizeof st->cc_path[rigid], err);
+    else
+        rc = fm_compile_tcc(src, code.prefix, k->fn, &m->code[rigid], err);
+    if (rc)
+        goto done;
+    k->ndof = code.ndof;
+    k->nbody = code.nbody;
+    k->nwork = code.nwork;
+    memcpy(k->nout, code.nout, sizeof k->nout);
+    memcpy(k->ops, code.ops, sizeof k->ops);
+    st->gen_s[rigid] = t1 - t0;
+    st->compile_s[rigid] = fm_now() - t1;
+done:
+    free(src);
+    fm_code_free(&code);
+    return rc;
+}
+
+fm_model *fm_model_build(const fm_topo *t, const fm_load_opts *opts,
+                         fm_load_stats *stats, fm_error *err)
+{
+    fm_load_opts dflt = {FM_BACKEND_TCC, NULL, 0};
+    fm_load_stats scratch;
+    if (!opts)
+        opts = &dflt;
+    if (!stats)
+        stats = &scratch;
+    memset(stats, 0, sizeof *stats);
+    fm_model *m = calloc(1, sizeof *m);
+    if (!m) {
+        fm_error_set(err, FM_FAIL, "out of memory");
+        return NULL;
+    }
+    m->backend = opts->backend;
+    if (fill_meta(m, t, err) || build_variant(m, t, 0, opts, stats, err) ||
+        build_variant(m, t, 1, opts, stats, err)) {
+        fm_model_free(m);
+        return NULL;
+    }
+    return m;
+}
+
+fm_model *fm_model_load(const char *yaml_path, const fm_load_opts *opts,
+                        fm_error *err)
+{
+    fm_topo t;
+    memset(&t, 0, sizeof t);
+    if (fm_topo_read_yaml(yaml_path, &t, err))
+        return NULL;
+    fm_model *m = fm_model_build(&t, opts, NULL, err);
+    fm_topo_free(&t);
+    return m;
+}

@@ -1,0 +1,120 @@
+/* job.h: a milling job (docs/job-format.md) and its tool path, and the run
+ * of a job with an ideally stiff machine (the tool follows the path
+ * exactly).
+ *
+ * The job file is YAML with lengths in mm, angles in degrees and feeds in
+ * mm/min; everything here is SI (m, rad, m/s).  The robot simulation adds
+ * its own sections (robot:, controller:, compensation:) and reuses this
+ * reader for the rest.
+ */
+#ifndef FM_JOB_H
+#define FM_JOB_H
+
+#include <stdio.h>
+
+#include "mill.h"
+#include "yamlin.h"
+
+//---- tool path ----
+
+/* a straight move of the tool tip centre, stock frame */
+typedef struct fm_move {
+    double to[3];  /* m */
+    double speed;  /* m/s */
+    int rapid;     /* G0: not meant to cut */
+    int line, col; /* where it was defined (job or G-code file) */
+} fm_move;
+
+typedef struct fm_path {
+    double start[3];
+    fm_move *move;
+    int n, cap;
+} fm_path;
+
+void fm_path_free(fm_path *p);
+int fm_path_add(fm_path *p, const fm_move *m, fm_error *err);
+/* total duration, s */
+double fm_path_duration(const fm_path *p);
+
+/* walks a path in time; position at time t (t non-decreasing) */
+typedef struct fm_path_cursor {
+    const fm_path *p;
+    int i;          /* current move */
+    double t0;      /* start time of move i */
+    double from[3]; /* start point of move i */
+} fm_path_cursor;
+
+void fm_path_cursor_init(fm_path_cursor *c, const fm_path *p);
+void fm_path_at(fm_path_cursor *c, double t, double x[3]);
+
+/* what a G-code program must agree with */
+typedef struct fm_gcode_ctx {
+    double rpm;          /* the job's spindle speed */
+    int dir;             /* -1 M3, +1 M4 */
+    double feed_default; /* m/s for G1 before any F */
+    double rapid;        /* m/s for G0 */
+} fm_gcode_ctx;
+
+/* append the moves of a G-code file (the subset of docs/job-format.md)
+ * to p, starting from p's current end point */
+int fm_gcode_load(fm_path *p, const char *file, const fm_gcode_ctx *ctx,
+                  fm_error *err);
+
+//---- job ----
+
+typedef struct fm_job {
+    char file[512];
+    char material_file[1024];
+    char gcode_file[1024];
+    fm_mill_cfg mill;         /* tool, material, direction, resolution   */
+    double rpm;
+    double feed_per_tooth;    /* m                                      */
+    double rapid;             /* m/s                                    */
+    double stock_lo[3], stock_hi[3], spacing; /* stock frame, m        */
+    double placement[6];      /* stock frame in the world: m, rad (rpy) */
+    double step;              /* spindle rotation per time step, rad    */
+    double offset[3];         /* actual path = nominal + offset, m      */
+    fm_path path;             /* nominal                                */
+} fm_job;
+
+/* read a job file; unknown top-level sections are errors unless listed
+ * in extra (NULL-terminated, may be NULL): the robot simulation passes
+ * "robot", "controller", "compensation" and reads those itself */
+int fm_job_load(fm_job *j, const char *file, const char *const *extra,
+                fm_error *err);
+void fm_job_free(fm_job *j);
+
+/* the tool pose (FM_TCP_POSE layout) at tip x: axis +z of the stock frame,
+ * tooth 0 along +x at spindle angle 0 */
+void fm_job_pose(const double x[3], double pose[12]);
+
+//---- run with an ideally stiff machine ----
+
+typedef struct fm_axis_stats {
+    double mean, rms, min, max;
+} fm_axis_stats;
+
+typedef struct fm_run {
+    fm_stock *stock;   /* machined workpiece (owned)       */
+    fm_stock *ideal;   /* block minus nominal swept volume */
+    long steps;
+    double dt, duration;
+    double vol_block, vol_removed, vol_ideal_removed; /* m^3 */
+    double expected;   /* a_p a_e L of a single straight pass, or NaN */
+    double ap, ae, len;
+    fm_axis_stats force[3];     /* over every step */
+    fm_axis_stats force_cut[3]; /* over the steps with an engaged tooth */
+    long steps_cut;
+    double t_first_cut, t_last_cut;
+    double secs_mill, secs_ideal;
+} fm_run;
+
+/* called once per step (forces.csv); may be NULL */
+typedef void (*fm_run_step_fn)(void *ctx, double t, double phi,
+                               const fm_mill_out *o);
+
+int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
+               int progress, fm_error *err);
+void fm_run_free(fm_run *r);
+
+#endif

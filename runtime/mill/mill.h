@@ -1,0 +1,101 @@
+/* mill.h: the milling process model: a flat-end mill cutting a dexel
+ * workpiece with mechanistic forces (paper eq. 6).
+ *
+ * This module knows nothing about robots.  Per time step it takes the tool
+ * pose and the spindle angle, returns the cutting force and removes the
+ * material.  Model/data split: fm_mill_cfg (tool, material, resolution)
+ * never changes during a run; fm_mill is the mutable state (stock, chip
+ * memory, counters) of one run.
+ *
+ * Conventions (docs/milling.md has the sketch):
+ *  - lengths in metres, angles in radians, forces in newtons (SI inside);
+ *  - pose: 12 doubles as FM_TCP_POSE, tip centre p[3] then R[9] row-major;
+ *    R's third column is the tool axis (tip towards shank), its first
+ *    column the direction of tooth 0 at spindle angle 0;
+ *  - spindle angle phi: the rotation of the spindle, increasing in time
+ *    for either direction; dir = -1 (M3) turns clockwise seen from the
+ *    spindle (about -axis), dir = +1 (M4) counter-clockwise;
+ *  - tooth j at height z: phi_j(z) = phi + j 2pi/N - k_beta z,
+ *    k_beta = 2 tan(beta) / D; its edge points along
+ *    u = cos(dir phi_j) x_t + sin(dir phi_j) y_t;
+ *  - forces are ON THE TOOL, in the stock frame:
+ *    F = -F_t t - F_r u - F_a axis, t = the cutting-velocity direction.
+ */
+#ifndef FM_MILL_H
+#define FM_MILL_H
+
+#include "flexmill.h"
+#include "stock.h"
+
+//---- tool and material ----
+
+typedef struct fm_tool {
+    double diameter;  /* m */
+    double helix;     /* rad, >= 0 */
+    double flute_len; /* m: cutting edge length from the tip */
+    int teeth;
+} fm_tool;
+
+/* check a tool; -1 and err (FM_BADINPUT) when a value is out of range */
+int fm_tool_check(const fm_tool *t, fm_error *err);
+
+typedef struct fm_material {
+    char name[128];
+    char source[512];
+    double kc[3];    /* Ktc, Krc, Kac: N/m^2 */
+    double ke[3];    /* Kte, Kre, Kae: N/m, per unit of edge_per_ds ? ds : dz */
+    int edge_per_ds; /* 1: per cutting-edge length ds = dz / cos(beta) */
+    int stand_in;    /* 1: coefficients of a similar alloy */
+} fm_material;
+
+/* read a material YAML file (coefficients in N/mm^2 and N/mm, stored SI) */
+int fm_material_load(fm_material *m, const char *path, fm_error *err);
+
+/* edge coefficients per unit axial length dz for a given helix angle */
+void fm_material_edge_dz(const fm_material *m, double helix, double ke_dz[3]);
+
+//---- the process model ----
+
+typedef struct fm_mill_cfg {
+    fm_tool tool;
+    fm_material mat;
+    int dir;           /* -1 M3, +1 M4 */
+    double dz;         /* slice height, m (n_s = ceil(flute_len / dz)) */
+    int bins;          /* chip-memory angles per revolution */
+    int removal_every; /* time steps between stock updates, >= 1 */
+} fm_mill_cfg;
+
+/* the defaults used by jobs: dz 0.05 mm, 180 bins, removal every 30 steps
+ * (tool and material left untouched) */
+void fm_mill_cfg_defaults(fm_mill_cfg *c);
+
+/* what one step produced */
+typedef struct fm_mill_out {
+    double force[3];  /* on the tool, stock frame, N */
+    double moment[3]; /* on the tool about the tip centre, N m */
+    int engaged;      /* teeth with at least one cutting slice */
+    double h_max;     /* thickest chip, m */
+} fm_mill_out;
+
+typedef struct fm_mill fm_mill;
+
+/* a run on stock (borrowed: removal writes into it; the caller frees it
+ * after fm_mill_free).  NULL and err on a bad configuration. */
+fm_mill *fm_mill_new(const fm_mill_cfg *cfg, fm_stock *stock, fm_error *err);
+void fm_mill_free(fm_mill *m);
+
+/* one accepted time step at the tool pose and spindle angle phi (rad,
+ * non-decreasing between calls); fills out.  The stock is cut behind the
+ * teeth (see docs/milling.md): call fm_mill_finish at the end. */
+void fm_mill_step(fm_mill *m, const double pose[12], double phi,
+                  fm_mill_out *out);
+/* remove the material still pending up to the last pose */
+void fm_mill_finish(fm_mill *m);
+
+/* counters */
+long fm_mill_steps(const fm_mill *m);
+long fm_mill_cuts(const fm_mill *m);     /* fm_stock_cut calls */
+long fm_mill_slices(const fm_mill *m);   /* slice evaluations */
+size_t fm_mill_bytes(const fm_mill *m);  /* chip memory and buffers */
+
+#endif

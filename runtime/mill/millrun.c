@@ -1,0 +1,178 @@
+/* millrun.c: a job milled by an ideally stiff machine (the tool follows
+ * the path plus the optional offset exactly), and the ideal workpiece */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "job.h"
+#include "load.h"
+
+//---- statistics ----
+
+typedef struct acc {
+    double sum, sq, min, max;
+    long n;
+} acc;
+
+static void acc_add(acc *a, double v)
+{
+    if (a->n == 0 || v < a->min)
+        a->min = v;
+    if (a->n == 0 || v > a->max)
+        a->max = v;
+    a->sum += v;
+    a->sq += v * v;
+    a->n++;
+}
+
+static fm_axis_stats acc_done(const acc *a)
+{
+    fm_axis_stats s = {0, 0, 0, 0};
+    if (a->n > 0) {
+        s.mean = a->sum / a->n;
+        s.rms = sqrt(a->sq / a->n);
+        s.min = a->min;
+        s.max = a->max;
+    }
+    return s;
+}
+
+//---- geometry of the nominal path ----
+
+static void cyl_at(const fm_job *j, const double *x, fm_cyl *c)
+{
+    memcpy(c->tip, x, sizeof c->tip);
+    c->axis[0] = 0, c->axis[1] = 0, c->axis[2] = 1;
+    c->r = j->mill.tool.diameter / 2;
+    c->len = j->mill.tool.flute_len;
+}
+
+// the block minus the volume the nominal path sweeps
+static void cut_ideal(const fm_job *j, fm_stock *ideal)
+{
+    fm_cyl a, b;
+    cyl_at(j, j->path.start, &a);
+    for (int i = 0; i < j->path.n; i++) {
+        cyl_at(j, j->path.move[i].to, &b);
+        fm_stock_cut(ideal, &a, &b);
+        a = b;
+    }
+}
+
+static double overlap(double a0, double a1, double b0, double b1)
+{
+    double lo = fmax(a0, b0), hi = fmin(a1, b1);
+    return hi > lo ? hi - lo : 0;
+}
+
+// a_p a_e L when the path cuts with one straight move along a stock axis
+// at constant height that crosses the whole block; NaN otherwise
+static void expected_volume(const fm_job *j, fm_run *r)
+{
+    r->expected = r->ap = r->ae = r->len = NAN;
+    const double *from = j->path.start, *a = NULL, *b = NULL;
+    int cuts = 0;
+    for (int i = 0; i < j->path.n; i++) {
+        if (!j->path.move[i].rapid) {
+            a = from;
+            b = j->path.move[i].to;
+            cuts++;
+        }
+        from = j->path.move[i].to;
+    }
+    if (cuts != 1 || a[2] != b[2])
+        return;
+    int k = a[0] != b[0] ? 0 : 1, p = 1 - k;
+    if (a[p] != b[p])
+        return;
+    double R = j->mill.tool.diameter / 2;
+    const double *lo = j->stock_lo, *hi = j->stock_hi;
+    if (fmin(a[k], b[k]) > lo[k] - R || fmax(a[k], b[k]) < hi[k] + R)
+        return;
+    r->ap = overlap(a[2], a[2] + j->mill.tool.flute_len, lo[2], hi[2]);
+    r->ae = overlap(a[p] - R, a[p] + R, lo[p], hi[p]);
+    r->len = hi[k] - lo[k];
+    r->expected = r->ap * r->ae * r->len;
+}
+
+//---- the run ----
+
+int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
+               int progress, fm_error *err)
+{
+    memset(r, 0, sizeof *r);
+    double t0 = fm_now();
+    r->stock = fm_stock_block(j->stock_lo, j->stock_hi, j->spacing, err);
+    if (!r->stock)
+        return -1;
+    r->ideal = fm_stock_copy(r->stock);
+    if (!r->ideal) {
+        fm_error_set(err, FM_FAIL, "out of memory for the ideal workpiece");
+        return -1;
+    }
+    r->vol_block = fm_stock_volume(r->stock);
+    cut_ideal(j, r->ideal);
+    r->vol_ideal_removed = r->vol_block - fm_stock_volume(r->ideal);
+    expected_volume(j, r);
+    double t1 = fm_now();
+    r->secs_ideal = t1 - t0;
+
+    fm_mill *m = fm_mill_new(&j->mill, r->stock, err);
+    if (!m)
+        return -1;
+    double omega = j->rpm * 2 * M_PI / 60;
+    r->dt = j->step / omega;
+    r->duration = fm_path_duration(&j->path);
+    r->steps = (long)floor(r->duration / r->dt) + 1;
+    fm_path_cursor cur;
+    fm_path_cursor_init(&cur, &j->path);
+    acc all[3] = {{0}}, cut[3] = {{0}};
+    long report = r->steps / 50 + 1;
+    for (long i = 0; i < r->steps; i++) {
+        double t = i * r->dt, phi = i * j->step, x[3], pose[12];
+        fm_path_at(&cur, t, x);
+        for (int k = 0; k < 3; k++)
+            x[k] += j->offset[k];
+        fm_job_pose(x, pose);
+        fm_mill_out o;
+        fm_mill_step(m, pose, phi, &o);
+        for (int k = 0; k < 3; k++)
+            acc_add(&all[k], o.force[k]);
+        if (o.engaged) {
+            for (int k = 0; k < 3; k++)
+                acc_add(&cut[k], o.force[k]);
+            if (!r->steps_cut)
+                r->t_first_cut = t;
+            r->t_last_cut = t;
+            r->steps_cut++;
+        }
+        if (fn)
+            fn(ctx, t, phi, &o);
+        if (progress && (i % report == 0 || i == r->steps - 1))
+            fprintf(stderr, "\rmill: step %ld/%ld (%.0f%%), t = %.4f s",
+                    i + 1, r->steps, 100.0 * (i + 1) / r->steps, t);
+    }
+    fm_mill_finish(m);
+    fm_mill_free(m);
+    if (progress)
+        fprintf(stderr, "\n");
+    for (int k = 0; k < 3; k++) {
+        r->force[k] = acc_done(&all[k]);
+        r->force_cut[k] = acc_done(&cut[k]);
+    }
+    r->vol_removed = r->vol_block - fm_stock_volume(r->stock);
+    r->secs_mill = fm_now() - t1;
+    if (!fm_stock_ok(r->stock) || !fm_stock_ok(r->ideal)) {
+        fm_error_set(err, FM_FAIL, "out of memory while cutting the stock");
+        return -1;
+    }
+    return 0;
+}
+
+void fm_run_free(fm_run *r)
+{
+    fm_stock_free(r->stock);
+    fm_stock_free(r->ideal);
+    r->stock = r->ideal = NULL;
+}

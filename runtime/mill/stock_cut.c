@@ -1,0 +1,413 @@
+/* stock_cut.c: material removal by the volume a flat-end cutter sweeps.
+ *
+ * A cylinder translating with a fixed axis sweeps a convex solid (the hull
+ * of its start and end positions).  A ray s -> o + s e meets it in one
+ * interval: the projection onto s of the convex region
+ *     R = { (s, lambda) : lambda in [0,1], o + s e - lambda D in C }
+ * where C is the cylinder at its start and D the motion of its tip.  R is
+ * cut out by two lines lambda = 0, 1, the two end planes of C (lines in
+ * the (s, lambda) plane) and the side of C (a conic: ellipse, strip or
+ * nothing).  The extremes of s over R lie at vertices (where two of these
+ * meet) or where the conic's tangent is parallel to lambda, so evaluating
+ * the exact s-interval at every such lambda and keeping the extremes gives
+ * the exact interval: a few quadratics per ray, no iteration.
+ *
+ * A change of axis is split into pieces, each a translation with the axis
+ * of its middle; like tangents to a curve this is exact to second order in
+ * the angle of a piece (error about len * angle^2 / 8).
+ */
+#include "stock_impl.h"
+
+#include <math.h>
+
+/* pieces of an axis change are at most this far from the true sweep (m),
+ * and never more than FM_CUT_MAX_PIECES */
+#define FM_CUT_ROT_TOL 1e-7
+#define FM_CUT_MAX_PIECES 256
+
+//---- small vector helpers ----
+
+static double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* y = a + k b */
+static void axpy3(double y[3], const double a[3], double k, const double b[3])
+{
+    y[0] = a[0] + k * b[0];
+    y[1] = a[1] + k * b[1];
+    y[2] = a[2] + k * b[2];
+}
+
+//---- one translation ----
+
+/* everything about one translating cylinder that does not depend on the
+ * ray, for the rays of one family */
+typedef struct sweep {
+    const double *P; /* tip at the start */
+    double w[3];     /* unit axis */
+    double D[3];     /* tip motion */
+    double r, r2, len;
+    double Dw;       /* D . w */
+    double Dp[3];    /* D across the axis */
+    double Cp;       /* |Dp|^2 */
+    // per family
+    int a;
+    double wa;       /* w[a] */
+    int slab_s;      /* the end planes bound s (ray not parallel to them) */
+    int par;         /* the ray is parallel to the axis */
+    double ep[3];    /* e across the axis */
+    double A;        /* |ep|^2 */
+    double Dpp[3];   /* Dp across ep too: lambda extremes of the conic */
+    double Cpp;
+    int sext;        /* the conic is an ellipse: s extremes exist */
+    double Dh[3];    /* Dp / |Dp| */
+    double e1[3];    /* ep across Dh */
+    double E2;       /* |e1|^2 */
+} sweep;
+
+/* the ray's quantities relative to the sweep */
+typedef struct rayc {
+    double cw;    /* (o - P) . w */
+    double cp[3]; /* (o - P) across the axis */
+} rayc;
+
+/* the s-interval of the ray inside the cylinder moved by lambda D; 0 if
+ * empty.  Points within FM_STOCK_EPS of the cylinder count as inside. */
+static int slice(const sweep *w, const rayc *rc, double lam, double *lo,
+                 double *hi)
+{
+    const double tol = FM_STOCK_EPS;
+    double s0 = -INFINITY, s1 = INFINITY;
+    // end planes: 0 <= cw + s wa - lam Dw <= len
+    if (w->slab_s) {
+        double b = -rc->cw + lam * w->Dw;
+        double sa = b / w->wa, sb = (w->len + b) / w->wa;
+        s0 = sa < sb ? sa : sb;
+        s1 = sa < sb ? sb : sa;
+    } else {
+        double t = rc->cw - lam * w->Dw;
+        if (t < -tol || t > w->len + tol)
+            return 0;
+    }
+    // side: |cp + s ep - lam Dp| <= r
+    double g[3];
+    axpy3(g, rc->cp, -lam, w->Dp);
+    if (w->par) {
+        if (dot3(g, g) > (w->r + tol) * (w->r + tol))
+            return 0;
+    } else {
+        double m = -dot3(g, w->ep) / w->A;
+        double gp[3];
+        axpy3(gp, g, m, w->ep);
+        double h2 = w->r2 - dot3(gp, gp);
+        if (h2 < 0) {
+            if (h2 < -2 * w->r * tol)
+                return 0;
+            h2 = 0;
+        }
+        double half = sqrt(h2 / w->A);
+        if (m - half > s0)
+            s0 = m - half;
+        if (m + half < s1)
+            s1 = m + half;
+    }
+    if (s0 > s1) {
+        if (s0 > s1 + tol)
+            return 0;
+        s0 = s1 = 0.5 * (s0 + s1);
+    }
+    *lo = s0;
+    *hi = s1;
+    return 1;
+}
+
+/* roots of |g0 + lam g1|^2 = r2 (g1g1 = |g1|^2 > 0) into lam[]; count */
+static int circle_roots(const double g0[3], const double g1[3], double g1g1,
+                        double r2, double *lam)
+{
+    double lc = -dot3(g0, g1) / g1g1;
+    double q[3];
+    axpy3(q, g0, lc, g1);
+    double rest = r2 - dot3(q, q);
+    if (rest < 0)
+        return 0;
+    double dl = sqrt(rest / g1g1);
+    lam[0] = lc - dl;
+    lam[1] = lc + dl;
+    return 2;
+}
+
+/* the exact interval [*s0, *s1] of the ray inside the swept solid; 0 if
+ * the ray misses it */
+static int ray_sweep(const sweep *w, const double o[3], double *s0,
+                     double *s1)
+{
+    rayc rc;
+    double c[3] = {o[0] - w->P[0], o[1] - w->P[1], o[2] - w->P[2]};
+    rc.cw = dot3(c, w->w);
+    axpy3(rc.cp, c, -rc.cw, w->w);
+
+    double lam[16];
+    int nl = 0;
+    lam[nl++] = 0;
+    lam[nl++] = 1;
+    // lambda extremes of the conic; if even the nearest approach of the
+    // infinite cylinder's sweep misses the ray, nothing is cut
+    {
+        double cpp[3];
+        if (w->par) {
+            cpp[0] = rc.cp[0], cpp[1] = rc.cp[1], cpp[2] = rc.cp[2];
+        } else {
+            axpy3(cpp, rc.cp, -dot3(rc.cp, w->ep) / w->A, w->ep);
+        }
+        if (w->Cpp > 1e-30) {
+            double mlam[2];
+            double mDpp[3] = {-w->Dpp[0], -w->Dpp[1], -w->Dpp[2]};
+            if (!circle_roots(cpp, mDpp, w->Cpp,
+                              (w->r + FM_STOCK_EPS) * (w->r + FM_STOCK_EPS),
+                              mlam))
+                return 0;
+            lam[nl++] = mlam[0];
+            lam[nl++] = mlam[1];
+        } else if (dot3(cpp, cpp) >
+                   (w->r + FM_STOCK_EPS) * (w->r + FM_STOCK_EPS)) {
+            return 0;
+        }
+    }
+    // s extremes of the ellipse: where lambda minimises the distance to
+    // the axis for the given s
+    if (w->sext) {
+        double c1[3];
+        axpy3(c1, rc.cp, -dot3(rc.cp, w->Dh), w->Dh);
+        double sr[2];
+        if (circle_roots(c1, w->e1, w->E2, w->r2, sr) == 2) {
+            double cD = dot3(rc.cp, w->Dp), eD = dot3(w->ep, w->Dp);
+            lam[nl++] = (cD + sr[0] * eD) / w->Cp;
+            lam[nl++] = (cD + sr[1] * eD) / w->Cp;
+        }
+    }
+    // where the end planes meet the side, or bound lambda themselves
+    if (w->slab_s && !w->par) {
+        double s1c = w->Dw / w->wa;
+        double g1[3];
+        axpy3(g1, w->Dp, -s1c, w->ep);
+        g1[0] = -g1[0], g1[1] = -g1[1], g1[2] = -g1[2];
+        double g1g1 = dot3(g1, g1);
+        if (g1g1 > 1e-30) {
+            for (int k = 0; k < 2; k++) {
+                double g0[3];
+                axpy3(g0, rc.cp, (k * w->len - rc.cw) / w->wa, w->ep);
+                nl += circle_roots(g0, g1, g1g1, w->r2, lam + nl);
+            }
+        }
+    } else if (!w->slab_s && fabs(w->Dw) > 1e-300) {
+        lam[nl++] = rc.cw / w->Dw;
+        lam[nl++] = (rc.cw - w->len) / w->Dw;
+    }
+
+    double lo = INFINITY, hi = -INFINITY;
+    for (int k = 0; k < nl; k++) {
+        double l = lam[k];
+        if (l < 0) {
+            if (l < -1e-12)
+                continue;
+            l = 0;
+        } else if (l > 1) {
+            if (l > 1 + 1e-12)
+                continue;
+            l = 1;
+        }
+        double a, b;
+        if (!slice(w, &rc, l, &a, &b))
+            continue;
+        if (a < lo)
+            lo = a;
+        if (b > hi)
+            hi = b;
+    }
+    if (!(hi >= lo) || !isfinite(lo) || !isfinite(hi))
+        return 0;
+    *s0 = lo;
+    *s1 = hi;
+    return 1;
+}
+
+/* the per-family constants of the sweep */
+static void sweep_family(sweep *w, int a)
+{
+    w->a = a;
+    w->wa = w->w[a];
+    w->slab_s = fabs(w->wa) > 1e-12;
+    double e[3] = {0, 0, 0};
+    e[a] = 1;
+    axpy3(w->ep, e, -w->wa, w->w);
+    // |ep|^2 = 1 - wa^2, but summed from the small components it stays
+    // accurate for rays nearly along the axis
+    w->A = 0;
+    for (int k = 0; k < 3; k++)
+        if (k != a)
+            w->A += w->w[k] * w->w[k];
+    w->par = w->A < 1e-20;
+    if (w->par) {
+        for (int k = 0; k < 3; k++)
+            w->Dpp[k] = w->Dp[k];
+    } else {
+        axpy3(w->Dpp, w->Dp, -dot3(w->Dp, w->ep) / w->A, w->ep);
+    }
+    w->Cpp = dot3(w->Dpp, w->Dpp);
+    w->sext = 0;
+    if (!w->par && w->Cp > 1e-30) {
+        double n = sqrt(w->Cp);
+        for (int k = 0; k < 3; k++)
+            w->Dh[k] = w->Dp[k] / n;
+        axpy3(w->e1, w->ep, -dot3(w->ep, w->Dh), w->Dh);
+        w->E2 = dot3(w->e1, w->e1);
+        w->sext = w->E2 > 1e-20 * w->A;
+    }
+}
+
+/* first and last cell whose centre lies in [x0, x1] along axis b; 0 if
+ * none */
+static int cell_range(const fm_stock *s, int b, double x0, double x1, int *i0,
+                      int *i1)
+{
+    double f0 = ceil((x0 - s->lo[b]) / s->d[b] - 0.5);
+    double f1 = floor((x1 - s->lo[b]) / s->d[b] - 0.5);
+    if (f0 < 0)
+        f0 = 0;
+    if (f1 > s->n[b] - 1)
+        f1 = s->n[b] - 1;
+    if (!(f1 >= f0))
+        return 0;
+    *i0 = (int)f0;
+    *i1 = (int)f1;
+    return 1;
+}
+
+/* 1 if the ray holds material strictly inside (x0, x1) */
+static int ray_has(const fm_ray *r, double x0, double x1)
+{
+    const double *v = fm_ray_cv(r);
+    for (int m = 0; m < r->n; m++)
+        if (v[2 * m + 1] > x0 && v[2 * m] < x1)
+            return 1;
+    return 0;
+}
+
+/* remove what the cylinder (axis w, unit) sweeps moving from P0 to P1 */
+static void cut_translation(fm_stock *s, const double P0[3],
+                            const double P1[3], const double w[3], double r,
+                            double len)
+{
+    sweep sw;
+    sw.P = P0;
+    for (int k = 0; k < 3; k++) {
+        sw.w[k] = w[k];
+        sw.D[k] = P1[k] - P0[k];
+    }
+    sw.r = r;
+    sw.r2 = r * r;
+    sw.len = len;
+    sw.Dw = dot3(sw.D, sw.w);
+    axpy3(sw.Dp, sw.D, -sw.Dw, sw.w);
+    sw.Cp = dot3(sw.Dp, sw.Dp);
+
+    // bounding box: each end disc of radius r with normal w reaches
+    // r sqrt(1 - w_k^2) along axis k
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; k++) {
+        double ext = r * sqrt(fmax(0, 1 - w[k] * w[k])) + FM_STOCK_EPS;
+        double e0 = P0[k] + len * w[k], e1 = P1[k] + len * w[k];
+        lo[k] = fmin(fmin(P0[k], e0), fmin(P1[k], e1)) - ext;
+        hi[k] = fmax(fmax(P0[k], e0), fmax(P1[k], e1)) + ext;
+        if (hi[k] <= s->lo[k] || lo[k] >= s->hi[k])
+            return;
+    }
+    for (int a = 0; a < 3; a++) {
+        fm_family *f = &s->fam[a];
+        int u = f->u, v = f->v, iu0, iu1, iv0, iv1;
+        if (!cell_range(s, u, lo[u], hi[u], &iu0, &iu1) ||
+            !cell_range(s, v, lo[v], hi[v], &iv0, &iv1))
+            continue;
+        sweep_family(&sw, a);
+        double o[3];
+        o[a] = 0;
+        for (int iv = iv0; iv <= iv1; iv++) {
+            o[v] = s->c[v][iv];
+            fm_ray *row = f->ray + (size_t)f->nu * (size_t)iv;
+            for (int iu = iu0; iu <= iu1; iu++) {
+                fm_ray *ray = row + iu;
+                // most rays in the box hold no material where the tool is
+                if (!ray_has(ray, lo[a], hi[a]))
+                    continue;
+                o[u] = s->c[u][iu];
+                double s0, s1;
+                if (ray_sweep(&sw, o, &s0, &s1))
+                    fm_ray_subtract(s, ray, s0, s1);
+            }
+        }
+    }
+}
+
+//---- the cut ----
+
+/* unit vector of v into u; 0 if v is zero or not finite */
+static int unit3(double u[3], const double v[3])
+{
+    double n = sqrt(dot3(v, v));
+    if (!(n > 0) || !isfinite(n))
+        return 0;
+    for (int k = 0; k < 3; k++)
+        u[k] = v[k] / n;
+    return 1;
+}
+
+void fm_stock_cut(fm_stock *s, const fm_cyl *a, const fm_cyl *b)
+{
+    double wa[3], wb[3];
+    // a degenerate tool cuts nothing
+    if (!(a->r > 0) || !(a->len > 0) || !isfinite(a->r) ||
+        !isfinite(a->len) || !unit3(wa, a->axis) || !unit3(wb, b->axis))
+        return;
+    for (int k = 0; k < 3; k++)
+        if (!isfinite(a->tip[k]) || !isfinite(b->tip[k]))
+            return;
+    double cs = dot3(wa, wb);
+    double cr[3] = {wa[1] * wb[2] - wa[2] * wb[1], wa[2] * wb[0] - wa[0] * wb[2],
+                    wa[0] * wb[1] - wa[1] * wb[0]};
+    double sn = sqrt(dot3(cr, cr));
+    double ang = atan2(sn, cs);
+    if (ang < 1e-12) {
+        cut_translation(s, a->tip, b->tip, wa, a->r, a->len);
+        return;
+    }
+    if (sn < 1e-9) {
+        // a half turn has no unique path: sweep with each axis
+        cut_translation(s, a->tip, b->tip, wa, a->r, a->len);
+        cut_translation(s, a->tip, b->tip, wb, a->r, a->len);
+        return;
+    }
+    double dmax = sqrt(8 * FM_CUT_ROT_TOL / a->len);
+    int np = (int)ceil(ang / dmax);
+    if (np > FM_CUT_MAX_PIECES)
+        np = FM_CUT_MAX_PIECES;
+    if (np < 1)
+        np = 1;
+    for (int p = 0; p < np; p++) {
+        double l0 = (double)p / np, l1 = (double)(p + 1) / np;
+        double lm = (p + 0.5) / np;
+        double P0[3], P1[3], w[3];
+        // slerp of the axis at the middle of the piece
+        double k0 = sin((1 - lm) * ang) / sn, k1 = sin(lm * ang) / sn;
+        for (int k = 0; k < 3; k++) {
+            P0[k] = a->tip[k] + l0 * (b->tip[k] - a->tip[k]);
+            P1[k] = a->tip[k] + l1 * (b->tip[k] - a->tip[k]);
+            w[k] = k0 * wa[k] + k1 * wb[k];
+        }
+        double wu[3];
+        if (unit3(wu, w))
+            cut_translation(s, P0, P1, wu, a->r, a->len);
+    }
+}

@@ -1,0 +1,14 @@
+name: m
+bodies:
+  - name: a
+    parent: base
+    joint: {type: revolute, axis: [0, 0, 1]}
+    mass: 1
+    inertia: {xx: 1, yy: 1, zz: 1}
+  - name: b
+    parent: c
+    joint: {type: revolute, axis: [1, 0, 0]}
+  - name: c
+    parent: b
+    joint: {type: revolute, axis: [1, 0, 0]}
+tcp: {body: a}

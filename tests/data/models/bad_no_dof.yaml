@@ -1,0 +1,8 @@
+name: m
+bodies:
+  - name: a
+    parent: base
+    joint: {type: fixed}
+    mass: 1
+    inertia: {xx: 1, yy: 1, zz: 1}
+tcp: {body: a}

@@ -1,0 +1,12 @@
+name: m
+bodies:
+  - name: a
+    parent: base
+    joint: {type: revolute, axis: [0, 0, 1]}
+    flex: {torsional: {k: 1, d: 1}}
+    mass: 1
+    inertia: {xx: 1, yy: 1, zz: 1}
+  - name: a_t
+    parent: a
+    joint: {type: revolute, axis: [1, 0, 0]}
+tcp: {body: a}

@@ -1,0 +1,204 @@
+/* test_load.c: both backends compile the same code to the same numbers,
+ * report broken code without crashing, and the system compiler's cache is
+ * reused */
+#define _GNU_SOURCE // nftw
+#include "fmtest.h"
+
+#include <ftw.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "load.h"
+#include "topo.h"
+
+// one cache directory for the whole run: every cc compile costs seconds
+static char cache[256];
+
+//---- hand-written kernels ----
+
+// a stand-in for generated code, with the same signatures, math calls and
+// a work array, so the loaders are tested independently of the generator
+static const char hand_src[] =
+    "#include <math.h>\n"
+    "static void hand_chunk(const double *q, double *w)\n"
+    "{ w[0] = sin(q[0]); w[1] = cos(q[0]); w[2] = sqrt(1.0 + q[1]*q[1]); }\n"
+    "void hand_mass(const double *q, const double *qd, const double *p,\n"
+    "               double *out, double *w)\n"
+    "{ (void)qd; hand_chunk(q, w);\n"
+    "  out[0] = p[0] + w[0]*w[0]; out[1] = out[2] = w[0]*w[1];\n"
+    "  out[3] = p[0] + w[2]; }\n"
+    "#define K(n) void hand_##n(const double *q, const double *qd, \\\n"
+    "  const double *p, double *out, double *w) \\\n"
+    "  { hand_chunk(q, w); for (int i = 0; i < 12; i++) \\\n"
+    "    out[i] = w[i % 3] * (qd ? qd[i % 2] : 1.0) + p[0] / (i + 1); }\n"
+    "K(h) K(F_gravity) K(F_spring) K(tcp_pose) K(J_tcp) K(Jdqd_tcp) K(com)\n";
+
+// evaluate every kernel of fn at one state into out[k][0..11]
+static void eval_all(fm_kernel fn[FM_NQUANT], const double *q, const double *qd,
+                     const double *p, double out[FM_NQUANT][12])
+{
+    double w[8];
+    for (int k = 0; k < FM_NQUANT; k++)
+        fn[k](q, qd, p, out[k], w);
+}
+
+// both backends give bit-identical results on hand-written code
+static void test_hand_backends_agree(void **state)
+{
+    (void)state;
+    fm_kernel ft[FM_NQUANT], fc[FM_NQUANT];
+    void *ct = NULL, *cc = NULL;
+    fm_error err = {0};
+    assert_int_equal(fm_compile_tcc(hand_src, "hand", ft, &ct, &err), FM_OK);
+    int built = -1;
+    assert_int_equal(fm_compile_cc(hand_src, "hand", cache, 0, fc, &cc, &built,
+                                   NULL, 0, &err), FM_OK);
+    uint64_t rs = 7;
+    for (int s = 0; s < 8; s++) {
+        double q[2], qd[2], p[1] = {fm_test_rand(&rs, 1, 2)};
+        for (int i = 0; i < 2; i++) {
+            q[i] = fm_test_rand(&rs, -3, 3);
+            qd[i] = fm_test_rand(&rs, -3, 3);
+        }
+        double a[FM_NQUANT][12], b[FM_NQUANT][12];
+        eval_all(ft, q, qd, p, a);
+        eval_all(fc, q, qd, p, b);
+        for (int k = 0; k < FM_NQUANT; k++)
+            for (int i = 0; i < (k == FM_MASS ? 4 : 12); i++)
+                assert_close(a[k][i], b[k][i], 1e-15, 1e-300);
+        // and the values are the intended ones, not just equal
+        assert_close(a[FM_MASS][0], p[0] + sin(q[0]) * sin(q[0]), 1e-15, 0);
+        assert_close(a[FM_MASS][3], p[0] + sqrt(1 + q[1] * q[1]), 1e-15, 0);
+    }
+    fm_compiled_free(FM_BACKEND_TCC, ct);
+    fm_compiled_free(FM_BACKEND_CC, cc);
+}
+
+// broken code is an error message with its line, never a crash
+static void test_broken_source(void **state)
+{
+    (void)state;
+    static const char *const bad[] = {
+        // syntax error on line 2
+        "#include <math.h>\nvoid bad_mass(double *o) { o[0] = 1 +* ; }\n",
+        // a call without prototype: gcc warns, tcc would return garbage
+        "void bad_mass(const double *q, const double *qd, const double *p,"
+        " double *out, double *w) { out[0] = sin(q[0]); }\n",
+        // compiles, but lacks the kernels
+        "#include <math.h>\nvoid bad_other(void) {}\n",
+    };
+    for (int i = 0; i < 3; i++) {
+        fm_kernel fn[FM_NQUANT];
+        void *code = (void *)1;
+        fm_error err = {0};
+        assert_int_equal(fm_compile_tcc(bad[i], "bad", fn, &code, &err),
+                         FM_FAIL);
+        assert_null(code);
+        assert_int_equal(err.code, FM_FAIL);
+        assert_non_null(strstr(err.msg, "tcc"));
+        if (i == 0)
+            assert_non_null(strstr(err.msg, "1 +* ;")); // the line itself
+        if (i == 1)
+            assert_non_null(strstr(err.msg, "sin"));
+        if (i == 2)
+            assert_non_null(strstr(err.msg, "bad_mass"));
+    }
+    // the system compiler: the same three
+    for (int i = 0; i < 3; i++) {
+        fm_kernel fn[FM_NQUANT];
+        void *code = (void *)1;
+        fm_error err = {0};
+        assert_int_equal(fm_compile_cc(bad[i], "bad", cache, 0, fn, &code,
+                                       NULL, NULL, 0, &err), FM_FAIL);
+        assert_null(code);
+        assert_int_equal(err.code, FM_FAIL);
+        assert_non_null(strstr(err.msg, i == 2 ? "bad_mass" : "error"));
+        if (i == 1)
+            assert_non_null(strstr(err.msg, "sin"));
+    }
+}
+
+// a second compile of the same source is a cache hit: no rebuild, same file
+static void test_cc_cache_reused(void **state)
+{
+    (void)state;
+    // a source of its own, so that no other test has cached it
+    char src[sizeof hand_src + 64];
+    snprintf(src, sizeof src, "%s/* cache test %d */\n", hand_src, getpid());
+    fm_kernel fn[FM_NQUANT];
+    void *code;
+    int built;
+    char path[1024], path2[1024];
+    fm_error err = {0};
+    assert_int_equal(fm_compile_cc(src, "hand", cache, 0, fn, &code, &built,
+                                   path, sizeof path, &err), FM_OK);
+    assert_int_equal(built, 1);
+    fm_compiled_free(FM_BACKEND_CC, code);
+    struct stat st1, st2;
+    assert_int_equal(stat(path, &st1), 0);
+
+    assert_int_equal(fm_compile_cc(src, "hand", cache, 0, fn, &code, &built,
+                                   path2, sizeof path2, &err), FM_OK);
+    assert_int_equal(built, 0);
+    assert_string_equal(path, path2);
+    assert_int_equal(stat(path, &st2), 0);
+    assert_true(st1.st_ino == st2.st_ino &&
+                st1.st_mtim.tv_nsec == st2.st_mtim.tv_nsec &&
+                st1.st_mtim.tv_sec == st2.st_mtim.tv_sec);
+    double q[2] = {0.5, 0.25}, p[1] = {1}, out[12], w[8];
+    fn[FM_MASS](q, NULL, p, out, w);
+    assert_close(out[1], sin(0.5) * cos(0.5), 1e-15, 0);
+    fm_compiled_free(FM_BACKEND_CC, code);
+
+    // a damaged cached object is rebuilt, not trusted
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs("not an ELF file", f);
+    fclose(f);
+    assert_int_equal(fm_compile_cc(src, "hand", cache, 0, fn, &code, &built,
+                                   NULL, 0, &err), FM_OK);
+    assert_int_equal(built, 1);
+    fm_compiled_free(FM_BACKEND_CC, code);
+}
+
+// compiling and freeing many times leaks nothing (checked by ASan/valgrind)
+static void test_reload(void **state)
+{
+    (void)state;
+    for (int i = 0; i < 20; i++) {
+        fm_kernel fn[FM_NQUANT];
+        void *code;
+        fm_error err = {0};
+        assert_int_equal(fm_compile_tcc(hand_src, "hand", fn, &code, &err),
+                         FM_OK);
+        fm_compiled_free(FM_BACKEND_TCC, code);
+    }
+}
+
+// nftw callback: remove one file or (emptied) directory
+static int remove_entry(const char *path, const struct stat *st, int flag,
+                        struct FTW *ftw)
+{
+    (void)st;
+    (void)flag;
+    (void)ftw;
+    return remove(path);
+}
+
+int main(void)
+{
+    snprintf(cache, sizeof cache, "%s", fm_test_tmpdir());
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_hand_backends_agree),
+        cmocka_unit_test(test_broken_source),
+        cmocka_unit_test(test_cc_cache_reused),
+        cmocka_unit_test(test_reload),
+    };
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    nftw(cache, remove_entry, 8, FTW_DEPTH | FTW_PHYS);
+    return rc;
+}
