@@ -136,6 +136,7 @@ static void free_builder(dynb *b)
     free(b->I);
     free(b->hasI);
     free(b->Ic);
+    free(b->IL);
     free(b->v);
     free(b->a);
 }
@@ -174,6 +175,7 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
     b.I = calloc(n1, sizeof *b.I);
     b.hasI = calloc(n1, sizeof *b.hasI);
     b.Ic = calloc(n1, sizeof *b.Ic);
+    b.IL = calloc(n1, sizeof *b.IL);
     b.v = calloc(n1, sizeof *b.v);
     b.a = calloc(n1, sizeof *b.a);
     d->pool = b.x = fm_ex_pool_new();
@@ -187,7 +189,7 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
     d->nout[FM_JDQD_TCP] = 6;
     d->nout[FM_COM] = 3 * d->nbody;
     int ok = b.dof && b.frame && b.E && b.body && b.D && b.pd && b.root &&
-             b.F && b.W && b.S && b.I && b.hasI && b.Ic && b.v && b.a && b.x;
+             b.F && b.W && b.S && b.I && b.hasI && b.Ic && b.IL && b.v && b.a && b.x;
     for (int k = 0; k < FM_NQUANT && ok; k++) {
         d->out[k] = calloc(d->nout[k] ? d->nout[k] : 1, sizeof(fm_ex));
         ok = d->out[k] != NULL;

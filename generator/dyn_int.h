@@ -55,6 +55,8 @@ typedef struct dynb {
     dyn_inertia *I;       /* DOF -> inertia of what is welded to the frame */
     int *hasI;            /* DOF -> 1 if I is not zero                     */
     dyn_inertia *Ic;      /* DOF -> composite inertia of the subtree       */
+    dyn_inertia *IL;      /* DOF -> I in the DOF's own frame: constants
+                             (but for a parametric mass)                  */
     dyn_sv *v, *a;        /* DOF -> velocity, qdd = 0 acceleration         */
 } dynb;
 
@@ -70,6 +72,8 @@ void dv_const(dynb *b, const double c[3], fm_ex out[3]);
 /* R u and R^T u for a symbolic R (row-major 9) */
 void dv_rot(dynb *b, const fm_ex R[9], const fm_ex u[3], fm_ex out[3]);
 void dv_rott(dynb *b, const fm_ex R[9], const fm_ex u[3], fm_ex out[3]);
+/* C u for a constant C */
+void dv_cmat(dynb *b, const double C[9], const fm_ex u[3], fm_ex out[3]);
 /* R c for a constant c; R C for a constant C */
 void dv_rotc(dynb *b, const fm_ex R[9], const double c[3], fm_ex out[3]);
 void dv_matc(dynb *b, const fm_ex R[9], const double C[9], fm_ex out[9]);
@@ -104,6 +108,8 @@ void dc_pose_id(double a[12]);
 
 int dyn_kinematics(dynb *b, fm_error *err);   /* dyn_kin.c: frames, S  */
 void dyn_tcp(dynb *b);                         /* dyn_kin.c: TCP, J, COM */
+/* the TCP point in reference coords; its DOF frame, or -1 (world) */
+int dyn_tcp_point(dynb *b, fm_ex P[3]);
 int dyn_inertias(dynb *b, fm_error *err);     /* dyn_mass.c: I, Ic     */
 void dyn_mass(dynb *b);                        /* dyn_mass.c: M, F_grav */
 void dyn_bias(dynb *b);                        /* dyn_bias.c: h, Jdqd   */

@@ -79,6 +79,17 @@ void dv_rott(dynb *b, const fm_ex R[9], const fm_ex u[3], fm_ex out[3])
     memcpy(out, r, sizeof r);
 }
 
+void dv_cmat(dynb *b, const double C[9], const fm_ex u[3], fm_ex out[3])
+{
+    fm_ex r[3];
+    for (int i = 0; i < 3; i++) {
+        fm_ex c[3];
+        dv_const(b, C + 3 * i, c);
+        r[i] = dv_dot(b, c, u);
+    }
+    memcpy(out, r, sizeof r);
+}
+
 void dv_rotc(dynb *b, const fm_ex R[9], const double c[3], fm_ex out[3])
 {
     fm_ex u[3];
@@ -184,8 +195,9 @@ void dv_hint(dynb *b, fm_ex e, const char *fmt, int index, const char *suffix)
 {
     const fm_exnode *d = fm_ex_node(b->x, e);
     if (!d || d->op == FM_EX_CONST || d->op == FM_EX_Q || d->op == FM_EX_QD ||
-        d->op == FM_EX_QDD || d->op == FM_EX_P || d->op == FM_EX_NEG)
-        return; // leaves have their own names; -x is x's
+        d->op == FM_EX_QDD || d->op == FM_EX_P || d->op == FM_EX_NEG ||
+        d->op == FM_EX_SIN || d->op == FM_EX_COS)
+        return; // leaves, S<k>/C<k> have the emitter's names; -x is x's
     char name[48];
     int n = snprintf(name, sizeof name, fmt, index);
     if (n > 0 && (size_t)n < sizeof name)

@@ -26,41 +26,16 @@
 #include <string.h>
 
 #include "emit.h"
+#include "emit_int.h"
+
+enum { PREC_TOP, PREC_ADD, PREC_MUL, PREC_RIGHT, PREC_ATOM };
 
 enum { INLINE_MAX = 12 };                 /* operators per inlined text */
-enum { PREC_TOP, PREC_ADD, PREC_MUL, PREC_RIGHT, PREC_ATOM };
-enum { USE_Q = 1, USE_QD = 2, USE_P = 4, USE_OUT = 8, USE_W = 16 };
-
-typedef struct stmt {
-    fm_ex node;        /* the value computed (an output's root: unresolved) */
-    int out;           /* output index, or -1 for a temporary              */
-    int chunk;
-    int dup;           /* its candidate name is taken by an earlier one    */
-    char name[48];     /* temporaries: local name (hint, S3/C3 or t12)     */
-} stmt;
-
-typedef struct plan {
-    const fm_expool *x;
-    int top;                  /* nodes 0..top-1 are considered           */
-    unsigned char *need;      /* needed by some output                   */
-    unsigned char *mat;       /* a statement of its own                  */
-    int32_t *uses, *size;     /* resolved references; inline size       */
-    int32_t *st;              /* node -> its statement, or -1            */
-    int32_t *slot;            /* node -> w slot, or -1 (a local)          */
-    int32_t *last;            /* node -> last chunk that references it    */
-    stmt *s;
-    int ns, nstmt_cap;
-    int nchunk, nwork;
-    /* printing state */
-    fm_ops ops;
-    unsigned used;            /* USE_* of the chunk being printed        */
-    int bad;                  /* a constant C cannot spell (inf, nan)    */
-} plan;
 
 //---- helpers ----
 
 // exit on exhaustion, as the expression pool does
-static void *xcalloc(size_t n, size_t size)
+void *emit_xcalloc(size_t n, size_t size)
 {
     void *p = calloc(n ? n : 1, size);
     if (!p) {
@@ -82,7 +57,7 @@ static fm_ex resolve(const fm_expool *x, fm_ex e)
     return d->op == FM_EX_NEG ? d->a : e;
 }
 
-static void plan_free(plan *p)
+void emit_plan_free(plan *p)
 {
     if (!p)
         return;
@@ -93,6 +68,7 @@ static void plan_free(plan *p)
     free(p->st);
     free(p->slot);
     free(p->last);
+    free(p->partner);
     free(p->s);
     free(p);
 }
@@ -150,6 +126,25 @@ static void plan_materialize(plan *p)
 
 //---- pass 3: schedule ----
 
+// partner[] links sin(x) and cos(x) when a function needs both
+static void plan_partners(plan *p)
+{
+    int32_t *sin_of = emit_xcalloc(p->top, sizeof *sin_of);
+    for (int i = 0; i < p->top; i++)
+        sin_of[i] = -1;
+    for (fm_ex i = 0; i < p->top; i++)
+        if (p->need[i] && fm_ex_node(p->x, i)->op == FM_EX_SIN)
+            sin_of[fm_ex_node(p->x, i)->a] = i;
+    for (fm_ex i = 0; i < p->top; i++) {
+        const fm_exnode *d = fm_ex_node(p->x, i);
+        if (p->need[i] && d->op == FM_EX_COS && sin_of[d->a] >= 0) {
+            p->partner[i] = sin_of[d->a];
+            p->partner[sin_of[d->a]] = i;
+        }
+    }
+    free(sin_of);
+}
+
 // append a statement
 static void add_stmt(plan *p, fm_ex node, int out)
 {
@@ -180,8 +175,14 @@ static void schedule_from(plan *p, fm_ex root, int32_t **stack, int *cap)
     while (n > 0) {
         int32_t v = (*stack)[--n];
         if (v < 0) {
-            if (p->mat[~v] && p->st[~v] < 0)
+            if (p->mat[~v] && p->st[~v] < 0) {
                 add_stmt(p, ~v, -1);
+                // cos(x) right after sin(x): one sincos call for gcc
+                fm_ex pt = p->partner[~v];
+                if (pt >= 0 && p->mat[pt] && p->st[pt] == -1 &&
+                    is_leaf(fm_ex_node(x, fm_ex_node(x, pt)->a)->op))
+                    add_stmt(p, pt, -1);
+            }
             continue;
         }
         fm_ex r = resolve(x, v);
@@ -238,7 +239,7 @@ static void plan_slots(plan *p, int max_stmts)
         }
     }
     // holders (used after their chunk) bucketed by the chunk of last use
-    int *start = xcalloc(p->nchunk + 1, sizeof *start);
+    int *start = emit_xcalloc(p->nchunk + 1, sizeof *start);
     int nhold = 0;
     for (int j = 0; j < p->ns; j++) {
         stmt *s = &p->s[j];
@@ -252,8 +253,8 @@ static void plan_slots(plan *p, int max_stmts)
         start[c] = acc;
         acc += k;
     }
-    fm_ex *bucket = xcalloc(nhold, sizeof *bucket);
-    int *fill = xcalloc(p->nchunk + 1, sizeof *fill);
+    fm_ex *bucket = emit_xcalloc(nhold, sizeof *bucket);
+    int *fill = emit_xcalloc(p->nchunk + 1, sizeof *fill);
     for (int j = 0; j < p->ns; j++) {
         stmt *s = &p->s[j];
         if (s->out < 0 && p->last[s->node] > s->chunk) {
@@ -262,7 +263,7 @@ static void plan_slots(plan *p, int max_stmts)
         }
     }
     // free slots as a stack: deterministic, O(1) per value
-    int *freel = xcalloc(nhold, sizeof *freel), nfree = 0;
+    int *freel = emit_xcalloc(nhold, sizeof *freel), nfree = 0;
     int j = 0;
     for (int c = 0; c < p->nchunk; c++) {
         for (; j < p->ns && p->s[j].chunk == c; j++) {
@@ -328,7 +329,7 @@ static int cmp_named(const void *a, const void *b)
 static void plan_names(plan *p)
 {
     const fm_expool *x = p->x;
-    named *idx = xcalloc(p->ns, sizeof *idx);
+    named *idx = emit_xcalloc(p->ns, sizeof *idx);
     int n = 0;
     for (int j = 0; j < p->ns; j++) {
         stmt *s = &p->s[j];
@@ -336,12 +337,12 @@ static void plan_names(plan *p)
             continue;
         const char *h = fm_ex_hint_of(x, s->node);
         const fm_exnode *d = fm_ex_node(x, s->node);
-        if (h && name_ok(h))
-            snprintf(s->name, sizeof s->name, "%s", h);
-        else if ((d->op == FM_EX_SIN || d->op == FM_EX_COS) &&
-                 fm_ex_node(x, d->a)->op == FM_EX_Q)
+        if ((d->op == FM_EX_SIN || d->op == FM_EX_COS) &&
+            fm_ex_node(x, d->a)->op == FM_EX_Q) // the ROBOTRAN convention
             snprintf(s->name, sizeof s->name, "%c%d",
                      d->op == FM_EX_SIN ? 'S' : 'C', fm_ex_node(x, d->a)->var);
+        else if (h && name_ok(h))
+            snprintf(s->name, sizeof s->name, "%s", h);
         if (s->name[0])
             idx[n++] = (named){s->name, j};
     }
@@ -485,8 +486,8 @@ static void put_op(plan *p, FILE *f, fm_ex r, int min)
 }
 
 // one statement; label names an output entry (NULL: "out[i]")
-static void put_stmt(plan *p, FILE *f, const stmt *s, const char *indent,
-                     const char *label)
+void emit_put_stmt(plan *p, FILE *f, const stmt *s, const char *indent,
+                   const char *label)
 {
     fputs(indent, f);
     if (s->out >= 0) {
@@ -516,10 +517,10 @@ static void put_stmt(plan *p, FILE *f, const stmt *s, const char *indent,
 
 //---- plan ----
 
-static plan *plan_build(const fm_expool *x, const fm_ex *ex, int n,
-                        int max_stmts, const char *what, fm_error *err)
+plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
+                      int max_stmts, const char *what, fm_error *err)
 {
-    plan *p = xcalloc(1, sizeof *p);
+    plan *p = emit_xcalloc(1, sizeof *p);
     p->x = x;
     for (int k = 0; k < n; k++) {
         if (ex[k] < 0 || ex[k] >= fm_ex_count(x)) {
@@ -532,24 +533,26 @@ static plan *plan_build(const fm_expool *x, const fm_ex *ex, int n,
             p->top = ex[k] + 1;
     }
     int top = p->top;
-    p->need = xcalloc(top, 1);
-    p->mat = xcalloc(top, 1);
-    p->uses = xcalloc(top, sizeof *p->uses);
-    p->size = xcalloc(top, sizeof *p->size);
-    p->st = xcalloc(top, sizeof *p->st);
-    p->slot = xcalloc(top, sizeof *p->slot);
-    p->last = xcalloc(top, sizeof *p->last);
+    p->need = emit_xcalloc(top, 1);
+    p->mat = emit_xcalloc(top, 1);
+    p->uses = emit_xcalloc(top, sizeof *p->uses);
+    p->size = emit_xcalloc(top, sizeof *p->size);
+    p->st = emit_xcalloc(top, sizeof *p->st);
+    p->slot = emit_xcalloc(top, sizeof *p->slot);
+    p->last = emit_xcalloc(top, sizeof *p->last);
+    p->partner = emit_xcalloc(top, sizeof *p->partner);
     for (int i = 0; i < top; i++)
-        p->st[i] = p->slot[i] = p->last[i] = -1;
+        p->st[i] = p->slot[i] = p->last[i] = p->partner[i] = -1;
     if (plan_uses(p, ex, n)) {
         fm_error_set(err, FM_FAIL, "emit: %s depends on accelerations qdd, "
                      "which kernels do not take", what);
-        plan_free(p);
+        emit_plan_free(p);
         return NULL;
     }
     plan_materialize(p);
+    plan_partners(p);
     int cap = 1024;
-    int32_t *stack = xcalloc(cap, sizeof *stack);
+    int32_t *stack = emit_xcalloc(cap, sizeof *stack);
     for (int k = 0; k < n; k++) {
         schedule_from(p, ex[k], &stack, &cap);
         add_stmt(p, ex[k], k);
@@ -577,14 +580,15 @@ int fm_emit_entry(const fm_dyn *d, enum fm_quantity q, int index, FILE *f)
     if ((int)q < 0 || q >= FM_NQUANT || index < 0 || index >= d->nout[q])
         return FM_BADINPUT;
     fm_error err = {0};
-    plan *p = plan_build(d->pool, &d->out[q][index], 1, INT_MAX,
+    plan *p = emit_plan_build(d->pool, &d->out[q][index], 1, INT_MAX,
                          fm_quantity_name[q], &err);
     if (!p)
         return FM_FAIL;
     char label[FM_NAME_MAX + 32];
     entry_label(label, sizeof label, q, index, d->ndof);
     for (int j = 0; j < p->ns; j++)
-        put_stmt(p, f, &p->s[j], "", p->s[j].out >= 0 ? label : NULL);
-    plan_free(p);
+        emit_put_stmt(p, f, &p->s[j], "", p->s[j].out >= 0 ? label : NULL);
+    emit_plan_free(p);
     return FM_OK;
 }
+

@@ -18,6 +18,8 @@ typedef struct fm_code {
     int ndof, nbody, nwork;
     int nout[FM_NQUANT];
     fm_ops ops[FM_NQUANT];
+    int nstmt[FM_NQUANT];         /* statements emitted per function       */
+    int nchunk[FM_NQUANT];        /* static chunks per function            */
 } fm_code;
 
 typedef struct fm_emit_opts {

@@ -5,6 +5,7 @@
 #include "fmtest.h"
 
 #include <ftw.h>
+#include <glob.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +15,7 @@
 
 #include "load.h"
 #include "topo.h"
+#include "topo_build.h"
 
 // one cache directory for the whole run: every cc compile costs seconds
 static char cache[256];
@@ -179,6 +181,187 @@ static void test_reload(void **state)
     }
 }
 
+//---- generated models ----
+
+// the quantities of one variant at one state
+static void eval_model(const fm_model *m, fm_data *d, int rigid,
+                       double *out[FM_NQUANT])
+{
+    for (int k = 0; k < FM_NQUANT; k++) {
+        fm_data_eval(m, d, rigid, k);
+        const fm_kernels *kn = rigid ? &m->rigid : &m->flex;
+        memcpy(out[k], d->out[k], kn->nout[k] * sizeof(double));
+    }
+}
+
+// tcc and cc builds of t agree on every quantity of both variants to 1e-12
+// of the quantity's norm (gcc may contract a*b+c into one rounding)
+static void check_backends_agree(const fm_topo *t, const char *what)
+{
+    fm_error err = {0};
+    fm_load_opts ot = {FM_BACKEND_TCC, NULL, 0}, oc = {FM_BACKEND_CC, cache, 0};
+    fm_model *mt = fm_model_build(t, &ot, NULL, &err);
+    fm_model *mc = mt ? fm_model_build(t, &oc, NULL, &err) : NULL;
+    if (!mc)
+        fprintf(stderr, "%s: %s\n", what, err.msg);
+    assert_non_null(mc);
+    assert_int_equal(mt->ndof, mc->ndof);
+    assert_int_equal(mt->nact, mc->nact);
+    fm_data *dt = fm_data_new(mt), *dc = fm_data_new(mc);
+    assert_non_null(dt);
+    assert_non_null(dc);
+    double *a[FM_NQUANT], *b[FM_NQUANT];
+    for (int k = 0; k < FM_NQUANT; k++) {
+        int sz = mt->flex.nout[k] > mt->rigid.nout[k] ? mt->flex.nout[k]
+                                                      : mt->rigid.nout[k];
+        a[k] = calloc(sz + 1, sizeof(double));
+        b[k] = calloc(sz + 1, sizeof(double));
+    }
+    uint64_t rs = 99;
+    for (int st = 0; st < 4; st++)
+        for (int rigid = 0; rigid < 2; rigid++) {
+            int n = rigid ? mt->nact : mt->ndof;
+            for (int i = 0; i < n; i++) {
+                dt->q[i] = dc->q[i] = fm_test_rand(&rs, -3, 3) *
+                    (mt->dof_actuated[rigid ? mt->act_dof[i] : i] ? 1 : 0.02);
+                dt->qd[i] = dc->qd[i] = fm_test_rand(&rs, -1, 1);
+            }
+            eval_model(mt, dt, rigid, a);
+            eval_model(mc, dc, rigid, b);
+            const fm_kernels *kn = rigid ? &mt->rigid : &mt->flex;
+            for (int k = 0; k < FM_NQUANT; k++) {
+                double nrm = 0;
+                for (int i = 0; i < kn->nout[k]; i++)
+                    nrm += a[k][i] * a[k][i];
+                nrm = sqrt(nrm);
+                for (int i = 0; i < kn->nout[k]; i++)
+                    assert_close(a[k][i], b[k][i], 1e-12, nrm + 1e-300);
+            }
+        }
+    for (int k = 0; k < FM_NQUANT; k++) {
+        free(a[k]);
+        free(b[k]);
+    }
+    fm_data_free(dt);
+    fm_data_free(dc);
+    fm_model_free(mt);
+    fm_model_free(mc);
+}
+
+// every shipped model, and a generic chain built in memory
+static void test_models_backends_agree(void **state)
+{
+    (void)state;
+    glob_t g;
+    char pat[4096];
+    snprintf(pat, sizeof pat, "%s", fm_test_src("models/*.yaml"));
+    assert_int_equal(glob(pat, 0, NULL, &g), 0);
+    assert_true(g.gl_pathc >= 3);
+    for (size_t i = 0; i < g.gl_pathc; i++) {
+        fm_topo t;
+        fm_error err = {0};
+        if (fm_topo_read_yaml(g.gl_pathv[i], &t, &err))
+            fprintf(stderr, "%s\n", err.msg);
+        assert_int_equal(err.code, FM_OK);
+        check_backends_agree(&t, g.gl_pathv[i]);
+        fm_topo_free(&t);
+    }
+    globfree(&g);
+    fm_topo t;
+    fm_tb_chain(&t, 6, FM_TB_SKEW);
+    check_backends_agree(&t, "chain6");
+    fm_topo_free(&t);
+}
+
+// a model loaded again with cc only dlopens its cached objects
+static void test_model_cc_cache_hit(void **state)
+{
+    (void)state;
+    fm_topo t;
+    fm_error err = {0};
+    assert_int_equal(fm_topo_read_yaml(fm_test_src("models/toolmass.yaml"), &t,
+                                       &err), FM_OK);
+    fm_load_opts oc = {FM_BACKEND_CC, cache, 0};
+    fm_load_stats st;
+    for (int pass = 0; pass < 2; pass++) {
+        fm_model *m = fm_model_build(&t, &oc, &st, &err);
+        assert_non_null(m);
+        if (pass == 1) { // the agreement test built them already
+            assert_int_equal(st.cc_built[0], 0);
+            assert_int_equal(st.cc_built[1], 0);
+        }
+        assert_int_equal(access(st.cc_path[0], R_OK), 0);
+        assert_int_equal(access(st.cc_path[1], R_OK), 0);
+        assert_string_not_equal(st.cc_path[0], st.cc_path[1]);
+        fm_model_free(m);
+    }
+    fm_topo_free(&t);
+}
+
+// fm_model_load: names, classes and defaults from the file; bad files are
+// reported with their place, and repeated load/free leaks nothing
+static void test_model_load(void **state)
+{
+    (void)state;
+    for (int i = 0; i < 3; i++) {
+        fm_error err = {0};
+        fm_model *m = fm_model_load(fm_test_src("models/toolmass.yaml"), NULL,
+                                    &err);
+        assert_non_null(m);
+        assert_string_equal(m->name, "toolmass");
+        assert_int_equal(m->ndof, 4);
+        assert_int_equal(m->nact, 2);
+        assert_int_equal(m->rigid.ndof, 2);
+        assert_int_equal(m->act_dof[0], 0);
+        assert_int_equal(m->act_dof[1], 1);
+        assert_int_equal(m->dof_actuated[2], 0);
+        assert_int_equal(m->dof_flex[2], FM_FLEX_JOINT);
+        assert_int_equal(m->dof_flex[0], FM_FLEX_NONE);
+        assert_string_equal(m->dof_name[2], "tool_x");
+        int k = fm_model_param(m, "k_tool_x");
+        assert_true(k >= 0);
+        assert_close(m->param_default[k], 1e5, 0, 0);
+        assert_int_equal(fm_model_param(m, "no_such"), -1);
+        assert_int_equal(m->flex.nout[FM_MASS], 16);
+        assert_int_equal(m->flex.nout[FM_J_TCP], 24);
+        assert_int_equal(m->rigid.nout[FM_MASS], 4);
+        // fm_data evaluates into its buffers, with the defaults in p
+        fm_data *d = fm_data_new(m);
+        assert_non_null(d);
+        assert_close(d->p[k], 1e5, 0, 0);
+        d->q[2] = 0.01;
+        d->qd[2] = 0.5;
+        const double *F = fm_data_eval(m, d, 0, FM_F_SPRING);
+        assert_ptr_equal(F, d->out[FM_F_SPRING]);
+        assert_close(F[2], -(1e5 * 0.01 + 4e3 * 0.5), 1e-15, 0);
+        fm_data_free(d);
+        fm_model_free(m);
+    }
+    // a file that does not exist, and one with a syntax error at 3:1
+    const char *dir = fm_test_tmpdir();
+    char bad[512];
+    snprintf(bad, sizeof bad, "%s/bad.yaml", dir);
+    FILE *f = fopen(bad, "w");
+    assert_non_null(f);
+    fputs("name: bad\nbodies:\n- [unclosed\n", f);
+    fclose(f);
+    const char *paths[] = {"/nonexistent/robot.yaml", bad};
+    for (int i = 0; i < 2; i++) {
+        fm_error err = {0};
+        assert_null(fm_model_load(paths[i], NULL, &err));
+        assert_int_not_equal(err.code, FM_OK);
+        assert_non_null(strstr(err.msg, paths[i]));
+    }
+    fm_error err = {0};
+    assert_null(fm_model_load(bad, NULL, &err));
+    assert_int_equal(err.code, FM_BADINPUT);
+    char where[600];
+    snprintf(where, sizeof where, "%s:", bad);
+    assert_true(!strncmp(err.msg, where, strlen(where)));
+    remove(bad);
+    remove(dir);
+}
+
 // nftw callback: remove one file or (emptied) directory
 static int remove_entry(const char *path, const struct stat *st, int flag,
                         struct FTW *ftw)
@@ -197,6 +380,9 @@ int main(void)
         cmocka_unit_test(test_broken_source),
         cmocka_unit_test(test_cc_cache_reused),
         cmocka_unit_test(test_reload),
+        cmocka_unit_test(test_models_backends_agree),
+        cmocka_unit_test(test_model_cc_cache_hit),
+        cmocka_unit_test(test_model_load),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     nftw(cache, remove_entry, 8, FTW_DEPTH | FTW_PHYS);

@@ -18,6 +18,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <stdio.h>
 
 #include "mill.h"
 
@@ -79,7 +80,7 @@ void fm_mill_cfg_defaults(fm_mill_cfg *c)
     c->dir = -1;
     c->dz = 0.05e-3;
     c->bins = 180;
-    c->removal_every = 30;
+    c->removal_every = 90;
 }
 
 static int check_cfg(const fm_mill_cfg *c, fm_error *err)
@@ -116,9 +117,10 @@ fm_mill *fm_mill_new(const fm_mill_cfg *cfg, fm_stock *stock, fm_error *err)
     m->pitch = 2 * M_PI / cfg->tool.teeth;
     m->kbeta = 2 * tan(cfg->tool.helix) / cfg->tool.diameter;
     fm_material_edge_dz(&cfg->mat, cfg->tool.helix, m->ke_dz);
-    // three pitches: a margin of two feeds per tooth between the chip and
-    // the stock's last cut, well above the dexel resolution
-    m->lag = 3 * m->pitch;
+    // a revolution and three pitches: near a wall, where the chip tends
+    // to zero, the stock's last cut must stay clear of the edge by more
+    // than the dexel columns misplace it (one pitch lost 1% of the force)
+    m->lag = 2 * M_PI + 3 * m->pitch;
     m->ns = (int)ceil(cfg->tool.flute_len / cfg->dz - 1e-9);
     m->bins = cfg->bins;
     double dk = -cfg->dir * m->kbeta * cfg->dz;
@@ -180,27 +182,54 @@ static void set_reference(fm_mill *m, const double *xt, const double *yt)
     m->have_ref = 1;
 }
 
+// a cell another tooth wrote (not this tooth on its current pass)
+static int cell_usable(const fm_mill *m, const chipcell *c, double phi)
+{
+    return c->stamp != -INFINITY && c->stamp <= phi - 0.5 * m->pitch;
+}
+
 // the previous envelope's slice centre at angle th (rotation coordinate);
-// 0 if the angle was never swept
+// 0 if the angle was never swept.  Interpolates between two memory angles
+// written on the same pass, the most recent such pair around th: where a
+// tooth left the envelope (a wall, a jump out of the cut) the angles past
+// it keep an older pass, and mixing passes would bend the surface.
 static int chip_read(const fm_mill *m, const chipcell *row, double th,
                      double phi, double c[3])
 {
     double x = th / (2 * M_PI) * m->bins, fl = floor(x), f = x - fl;
-    long b = (long)fmod(fl, m->bins);
-    if (b < 0)
-        b += m->bins;
-    const chipcell *c0 = &row[b], *c1 = &row[(b + 1) % m->bins];
-    // the angle behind was already swept by this very tooth (steps smaller
-    // than a bin): extrapolate from the two angles ahead instead
-    if (c0->stamp > phi - 0.5 * m->pitch) {
-        c0 = c1;
-        c1 = &row[(b + 2) % m->bins];
-        f -= 1;
+    long b = ((long)fl % m->bins + m->bins) % m->bins;
+    const chipcell *cell[4];
+    for (int i = 0; i < 4; i++)
+        cell[i] = &row[(b + m->bins - 1 + i) % m->bins];
+    // pairs (b, b+1), (b+1, b+2), (b-1, b) as indices into cell[]
+    static const int first[3] = {1, 2, 0};
+    int best = -1;
+    double best_stamp = -INFINITY;
+    for (int p = 0; p < 3; p++) {
+        const chipcell *c0 = cell[first[p]], *c1 = cell[first[p] + 1];
+        if (!cell_usable(m, c0, phi) || !cell_usable(m, c1, phi) ||
+            fabs(c0->stamp - c1->stamp) > 0.5 * m->pitch)
+            continue;
+        double st = fmin(c0->stamp, c1->stamp);
+        if (st > best_stamp + 0.5 * m->pitch || best < 0) {
+            best = p;
+            best_stamp = st;
+        }
     }
-    if (c0->stamp == -INFINITY || c1->stamp == -INFINITY)
-        return 0;
+    if (best < 0) {
+        // no pair: the nearest usable angle alone
+        const chipcell *c0 = f < 0.5 ? cell[1] : cell[2];
+        if (!cell_usable(m, c0, phi))
+            c0 = c0 == cell[1] ? cell[2] : cell[1];
+        if (!cell_usable(m, c0, phi))
+            return 0;
+        memcpy(c, c0->c, 3 * sizeof *c);
+        return 1;
+    }
+    const chipcell *c0 = cell[first[best]], *c1 = cell[first[best] + 1];
+    double t = f + 1 - first[best]; /* position of th from c0, in bins */
     for (int i = 0; i < 3; i++)
-        c[i] = c0->c[i] + f * (c1->c[i] - c0->c[i]);
+        c[i] = c0->c[i] + t * (c1->c[i] - c0->c[i]);
     return 1;
 }
 
@@ -220,9 +249,7 @@ static void chip_write(const fm_mill *m, chipcell *row, double th0,
         first = last - m->bins + 1;
     for (double x = first; x <= last; x += 1) {
         double f = (x - x0) / (x1 - x0), c[3];
-        long b = (long)fmod(x, m->bins);
-        if (b < 0)
-            b += m->bins;
+        long b = ((long)x % m->bins + m->bins) % m->bins;
         for (int i = 0; i < 3; i++)
             c[i] = c0[i] + f * (c1[i] - c0[i]);
         chipcell *cell = &row[b];
@@ -309,9 +336,12 @@ static int active_range(const fm_mill *m, const double *tip,
                         const double *a, double *s0, double *s1)
 {
     double lo = 0, hi = m->cfg.tool.flute_len;
-    double margin = 1e-3 + 2 * m->cfg.dz;
+    // across the axis the chip memory must fill before the first contact;
+    // along it a slice above the material never cuts
+    double side = 1e-3, along = 2 * m->cfg.dz;
     for (int i = 0; i < 3; i++) {
-        double e = margin + m->radius * sqrt(fmax(0, 1 - a[i] * a[i]));
+        double across = sqrt(fmax(0, 1 - a[i] * a[i]));
+        double e = (m->radius + side) * across + along * fabs(a[i]);
         double blo = m->slo[i] - e, bhi = m->shi[i] + e;
         if (fabs(a[i]) < 1e-12) {
             if (tip[i] < blo || tip[i] > bhi)
@@ -363,6 +393,7 @@ void fm_mill_step(fm_mill *m, const double pose[12], double phi,
         int cutting = 0;
         for (int k = k0; k <= k1; k++) {
             double z = (k + 0.5) * dz, th = a0 - m->kbeta * z + s * delta;
+            double psi_dbg = atan2(cp, sp);
             double u[3], c[3], cm[3];
             for (int i = 0; i < 3; i++) {
                 u[i] = cp * xt[i] + sp * yt[i];
@@ -393,6 +424,9 @@ void fm_mill_step(fm_mill *m, const double pose[12], double phi,
             double e[3] = {c[0] + R * u[0], c[1] + R * u[1], c[2] + R * u[2]};
             double mu[3] = {-u[0], -u[1], -u[2]};
             double h = fm_stock_material_along(m->stock, e, mu, hmem);
+            if (getenv("FM_DBG_SLICE") && m->steps == atol(getenv("FM_DBG_SLICE")) && h != hmem)
+                fprintf(stderr, "j %d k %d psi %.3f hmem %.6g h %.6g E %.5f %.5f %.5f u %.4f %.4f\n", j, k,
+                        fmod(psi_dbg, 2 * M_PI) * 180 / M_PI, hmem * 1e3, h * 1e3, e[0]*1e3, e[1]*1e3, e[2]*1e3, u[0], u[1]);
             if (h > 0) {
                 double tt[3], df[3], r[3], mom[3];
                 double ft = kc[0] * h * dz + ke[0] * dz;

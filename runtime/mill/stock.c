@@ -80,6 +80,8 @@ int fm_ray_subtract(fm_stock *s, fm_ray *r, double c0, double c1)
         np++;
     }
     int k = i1 - i0 + 1;
+    if (k == 1 && np == 2 && c1 - c0 < FM_STOCK_MINCUT)
+        return 0;
     int nn = n - k + np;
     if (ray_reserve(s, r, nn) < 0)
         return -1;

@@ -32,7 +32,8 @@ typedef struct fm_cyl {
 
 /* remove the volume swept by the cylinder as it moves linearly from a to b
  * (same r and len); exact for a translation, and for a change of axis
- * correct to second order in the angle between a.axis and b.axis */
+ * correct to second order in the angle between a.axis and b.axis on the
+ * cylinder's faces and within 1 um at its rims (stock_cut.c) */
 void fm_stock_cut(fm_stock *s, const fm_cyl *a, const fm_cyl *b);
 
 /* 1 while every cut was complete; 0 once a cut could not allocate (rare:

@@ -12,9 +12,14 @@
  * the exact s-interval at every such lambda and keeping the extremes gives
  * the exact interval: a few quadratics per ray, no iteration.
  *
- * A change of axis is split into pieces, each a translation with the axis
- * of its middle; like tangents to a curve this is exact to second order in
- * the angle of a piece (error about len * angle^2 / 8).
+ * A change of axis is split into pieces, each a translation with a fixed
+ * axis (the first and last with the exact end axes).  On the smooth side
+ * and end faces the pieces meet like tangents to a curve (error of second
+ * order, len * angle^2 / 8); at the rims, where side and end meet at a
+ * right angle, the union of two pieces leaves a notch of first order,
+ * (r + len) * angle / 2.  The number of pieces keeps that below
+ * FM_CUT_ROT_TOL, up to FM_CUT_MAX_PIECES (for turns > ~ 3 deg with a
+ * 20 mm tool, where the bound grows in proportion).
  */
 #include "stock_impl.h"
 
@@ -22,8 +27,8 @@
 
 /* pieces of an axis change are at most this far from the true sweep (m),
  * and never more than FM_CUT_MAX_PIECES */
-#define FM_CUT_ROT_TOL 1e-7
-#define FM_CUT_MAX_PIECES 256
+#define FM_CUT_ROT_TOL 1e-6
+#define FM_CUT_MAX_PIECES 1024
 
 //---- small vector helpers ----
 
@@ -123,7 +128,8 @@ static int slice(const sweep *w, const rayc *rc, double lam, double *lo,
     return 1;
 }
 
-/* roots of |g0 + lam g1|^2 = r2 (g1g1 = |g1|^2 > 0) into lam[]; count */
+/* roots of |g0 + lam g1|^2 = r2 (g1g1 = |g1|^2 > 0) into lam[]; a double
+ * root where the nearest approach misses by less than FM_STOCK_EPS; count */
 static int circle_roots(const double g0[3], const double g1[3], double g1g1,
                         double r2, double *lam)
 {
@@ -131,8 +137,11 @@ static int circle_roots(const double g0[3], const double g1[3], double g1g1,
     double q[3];
     axpy3(q, g0, lc, g1);
     double rest = r2 - dot3(q, q);
-    if (rest < 0)
-        return 0;
+    if (rest < 0) {
+        if (rest < -2 * sqrt(r2) * FM_STOCK_EPS)
+            return 0;
+        rest = 0;
+    }
     double dl = sqrt(rest / g1g1);
     lam[0] = lc - dl;
     lam[1] = lc + dl;
@@ -165,9 +174,7 @@ static int ray_sweep(const sweep *w, const double o[3], double *s0,
         if (w->Cpp > 1e-30) {
             double mlam[2];
             double mDpp[3] = {-w->Dpp[0], -w->Dpp[1], -w->Dpp[2]};
-            if (!circle_roots(cpp, mDpp, w->Cpp,
-                              (w->r + FM_STOCK_EPS) * (w->r + FM_STOCK_EPS),
-                              mlam))
+            if (!circle_roots(cpp, mDpp, w->Cpp, w->r2, mlam))
                 return 0;
             lam[nl++] = mlam[0];
             lam[nl++] = mlam[1];
@@ -389,17 +396,19 @@ void fm_stock_cut(fm_stock *s, const fm_cyl *a, const fm_cyl *b)
         cut_translation(s, a->tip, b->tip, wb, a->r, a->len);
         return;
     }
-    double dmax = sqrt(8 * FM_CUT_ROT_TOL / a->len);
+    // piece k is a translation with the axis at k/np over the fractions
+    // within half a step of k/np: the end cylinders are exact, and where
+    // two pieces meet their union is off by second order only
+    double dmax = 2 * FM_CUT_ROT_TOL / (a->r + a->len);
     int np = (int)ceil(ang / dmax);
     if (np > FM_CUT_MAX_PIECES)
         np = FM_CUT_MAX_PIECES;
     if (np < 1)
         np = 1;
-    for (int p = 0; p < np; p++) {
-        double l0 = (double)p / np, l1 = (double)(p + 1) / np;
-        double lm = (p + 0.5) / np;
+    for (int p = 0; p <= np; p++) {
+        double l0 = fmax(0, (p - 0.5) / np), l1 = fmin(1, (p + 0.5) / np);
+        double lm = (double)p / np;
         double P0[3], P1[3], w[3];
-        // slerp of the axis at the middle of the piece
         double k0 = sin((1 - lm) * ang) / sn, k1 = sin(lm * ang) / sn;
         for (int k = 0; k < 3; k++) {
             P0[k] = a->tip[k] + l0 * (b->tip[k] - a->tip[k]);

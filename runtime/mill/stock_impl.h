@@ -20,6 +20,11 @@
  * this are dropped and grazing contacts cut nothing */
 #define FM_STOCK_EPS 1e-12
 
+/* a cut shorter than this (m) that would split one interval in two is a
+ * grazing contact: its depth into the material is below 1e-14 m, rounding
+ * decides whether it happens, and it would only change the topology */
+#define FM_STOCK_MINCUT 1e-8
+
 /* one dexel: the sorted disjoint material intervals [v[2k], v[2k+1]] along
  * the ray; v is u.in while cap == 0, else the heap array u.heap */
 typedef struct fm_ray {

@@ -1,0 +1,380 @@
+/* emit_file.c: the generated files: one kernel per quantity (chunks and
+ * the public function), the opening comment, the templates, fm_emit */
+#include <stdlib.h>
+#include <string.h>
+
+#include "emit.h"
+#include "emit_int.h"
+
+//---- functions ----
+
+static const char *const quantity_doc[FM_NQUANT] = {
+    "M(q), ndof x ndof, row-major, symmetric",
+    "h(q,qd): Coriolis, centrifugal and gyroscopic terms",
+    "F_gravity(q) = -dV/dq",
+    "F_spring(q,qd) = -(k q + d qd) on the unactuated DOFs",
+    "TCP position p[3], then rotation R[9] row-major, base frame",
+    "J_tcp(q), 6 x ndof row-major: rows vx vy vz wx wy wz, base frame",
+    "Jdot(q,qd) qd at the TCP",
+    "centre of mass of each body with mass, 3 x nbody",
+};
+
+static const char *const param_decl[5] = {
+    "const double *restrict q", "const double *restrict qd",
+    "const double *restrict p", "double *restrict out", "double *restrict w",
+};
+static const char *const param_name[5] = {"q", "qd", "p", "out", "w"};
+
+// "(void)qd;" for each argument a body does not touch
+static void put_unused(FILE *f, unsigned used)
+{
+    for (int i = 0; i < 5; i++)
+        if (!(used & (1u << i)))
+            fprintf(f, "    (void)%s;\n", param_name[i]);
+}
+
+// the definition line of a kernel or one of its chunks
+static void put_signature(FILE *f, const char *storage, const char *name)
+{
+    fprintf(f, "%s%s(\n    %s, %s,\n    %s, %s, %s)\n", storage, name,
+            param_decl[0], param_decl[1], param_decl[2], param_decl[3],
+            param_decl[4]);
+}
+
+typedef struct membuf {
+    char *text;
+    size_t len;
+    FILE *f;
+} membuf;
+
+static FILE *mb_open(membuf *m)
+{
+    m->text = NULL;
+    m->len = 0;
+    m->f = open_memstream(&m->text, &m->len);
+    if (!m->f) {
+        fprintf(stderr, "flexmill: out of memory (emitter)\n");
+        abort();
+    }
+    return m->f;
+}
+
+// close the stream; the text stays (free it)
+static char *mb_close(membuf *m)
+{
+    fclose(m->f);
+    m->f = NULL;
+    return m->text;
+}
+
+typedef struct fn_stats {
+    int nstmt, nchunk, nwork;
+    fm_ops ops;
+} fn_stats;
+
+// quantity k of d as C: chunks, then the public kernel
+static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
+                        const char *prefix, int max_stmts, fn_stats *st,
+                        fm_error *err)
+{
+    plan *p = emit_plan_build(d->pool, d->out[k], d->nout[k], max_stmts,
+                         fm_quantity_name[k], err);
+    if (!p)
+        return FM_FAIL;
+    char name[FM_NAME_MAX + 48];
+    snprintf(name, sizeof name, "%s_%s", prefix, fm_quantity_name[k]);
+    // bodies first: the op counts go into the comment above them
+    membuf *body = emit_xcalloc(p->nchunk ? p->nchunk : 1, sizeof *body);
+    unsigned *used = emit_xcalloc(p->nchunk ? p->nchunk : 1, sizeof *used);
+    for (int c = 0, j = 0; c < p->nchunk; c++) {
+        FILE *b = mb_open(&body[c]);
+        p->used = 0;
+        for (; j < p->ns && p->s[j].chunk == c; j++)
+            emit_put_stmt(p, b, &p->s[j], "    ", NULL);
+        used[c] = p->used;
+        mb_close(&body[c]);
+    }
+    if (p->bad) {
+        fm_error_set(err, FM_FAIL, "emit: %s has a non-finite constant "
+                     "(a model value overflows)", name);
+        for (int c = 0; c < p->nchunk; c++)
+            free(body[c].text);
+        free(body);
+        free(used);
+        emit_plan_free(p);
+        return FM_FAIL;
+    }
+    st->nstmt = p->ns;
+    st->nchunk = p->nchunk;
+    st->nwork = p->nwork;
+    st->ops = p->ops;
+
+    fprintf(f, "\n//---- %s ----\n\n", fm_quantity_name[k]);
+    if (p->nchunk > 1) {
+        for (int c = 0; c < p->nchunk; c++) {
+            char cname[sizeof name + 16];
+            snprintf(cname, sizeof cname, "%s_%d", name, c);
+            fprintf(f, "// %s, part %d of %d\n", fm_quantity_name[k], c + 1,
+                    p->nchunk);
+            put_signature(f, "FM_CHUNK void ", cname);
+            fputs("{\n", f);
+            put_unused(f, used[c]);
+            fputs(body[c].text, f);
+            fputs("}\n\n", f);
+        }
+    }
+    fprintf(f, "/* %s: %s.\n * %d entries, %d statements in %d chunk%s; "
+               "%ld add, %ld mul, %ld div, %ld trig, %ld other */\n",
+            fm_quantity_name[k], quantity_doc[k], d->nout[k], p->ns,
+            p->nchunk, p->nchunk == 1 ? "" : "s", p->ops.add, p->ops.mul,
+            p->ops.div, p->ops.trig, p->ops.other);
+    put_signature(f, "void ", name);
+    fputs("{\n", f);
+    if (p->nchunk > 1) {
+        for (int c = 0; c < p->nchunk; c++)
+            fprintf(f, "    %s_%d(q, qd, p, out, w);\n", name, c);
+    } else {
+        put_unused(f, p->nchunk ? used[0] : 0);
+        if (p->nchunk)
+            fputs(body[0].text, f);
+    }
+    fputs("}\n", f);
+    for (int c = 0; c < p->nchunk; c++)
+        free(body[c].text);
+    free(body);
+    free(used);
+    emit_plan_free(p);
+    return FM_OK;
+}
+
+//---- file header ----
+
+static const char *base_name(const char *path)
+{
+    const char *s = strrchr(path, '/');
+    return s ? s + 1 : path;
+}
+
+static const char *param_kind_name(enum fm_param_kind k)
+{
+    switch (k) {
+    case FM_PARAM_STIFFNESS: return "stiffness";
+    case FM_PARAM_DAMPING: return "damping";
+    case FM_PARAM_MASS: return "mass";
+    default: return "other";
+    }
+}
+
+// the comment that opens both files: model, DOFs, parameters, op counts
+static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
+                       const char *prefix, const char *file,
+                       const fn_stats *st, int nwork)
+{
+    fprintf(f, "/* %s: dynamics of the robot model \"%s\", kernels %s_*\n",
+            file, t ? t->name : prefix, prefix);
+    fputs(" * generated by flexmill - do not edit", f);
+    if (t && t->source[0])
+        fprintf(f, "; regenerate with `flexmill gen %s`", base_name(t->source));
+    fputs("\n *\n", f);
+    if (t) {
+        int nact = 0, ndof = 0;
+        for (int b = 0; b < t->nbody; b++)
+            if (t->body[b].joint != FM_JOINT_FIXED) {
+                ndof++;
+                nact += t->body[b].actuated;
+            }
+        fprintf(f, " * DOFs: %d in total, %d actuated, %d unactuated\n", ndof,
+                nact, ndof - nact);
+        for (int b = 0, i = 0; b < t->nbody; b++) {
+            const fm_body *bd = &t->body[b];
+            if (bd->joint == FM_JOINT_FIXED)
+                continue;
+            fprintf(f, " *   q[%d]\t%-16s %-9s ", i++, bd->name,
+                    bd->joint == FM_JOINT_REVOLUTE ? "revolute" : "prismatic");
+            if (bd->actuated || bd->k_param < 0 || bd->k_param >= t->nparam)
+                fputs("actuated\n", f);
+            else
+                fprintf(f, "spring k = p[%d] %s, d = p[%d] %s (%s)\n",
+                        bd->k_param, t->param[bd->k_param].name, bd->d_param,
+                        bd->d_param >= 0 && bd->d_param < t->nparam
+                            ? t->param[bd->d_param].name : "-",
+                        bd->flex == FM_FLEX_LINK ? "link" : "joint");
+        }
+        fprintf(f, " * parameters p[], with their defaults:\n");
+        for (int i = 0; i < t->nparam; i++)
+            fprintf(f, " *   p[%d]\t%-16s = %.10g (%s)\n", i, t->param[i].name,
+                    t->param[i].value, param_kind_name(t->param[i].kind));
+        if (t->nparam == 0)
+            fputs(" *   (none)\n", f);
+    } else {
+        fprintf(f, " * DOFs: %d\n", d->ndof);
+    }
+    fprintf(f, " * bodies with mass: %d; work array: %d doubles\n *\n", d->nbody,
+            nwork);
+    fprintf(f, " * %-10s %7s %6s %6s %7s %7s %5s %5s %5s\n", "function",
+            "entries", "stmts", "chunks", "add", "mul", "div", "trig", "other");
+    for (int k = 0; k < FM_NQUANT; k++)
+        fprintf(f, " * %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n",
+                fm_quantity_name[k], d->nout[k], st[k].nstmt, st[k].nchunk,
+                st[k].ops.add, st[k].ops.mul, st[k].ops.div, st[k].ops.trig,
+                st[k].ops.other);
+    fputs(" */", f);
+}
+
+//---- templates ----
+
+const char *fm_template_find(const char *name); /* embedded by the build */
+
+// tmpl with each @KEY@ replaced by its value; an unknown key is an error
+static int expand(FILE *f, const char *tname, const char *const (*kv)[2],
+                  int nkv, fm_error *err)
+{
+    const char *s = fm_template_find(tname);
+    if (!s) {
+        fm_error_set(err, FM_FAIL, "emit: template %s is missing", tname);
+        return FM_FAIL;
+    }
+    while (*s) {
+        const char *at = strchr(s, '@');
+        if (!at) {
+            fputs(s, f);
+            break;
+        }
+        fwrite(s, 1, at - s, f);
+        const char *end = strchr(at + 1, '@');
+        int i = 0;
+        for (; end && i < nkv; i++)
+            if ((size_t)(end - at - 1) == strlen(kv[i][0]) &&
+                !strncmp(at + 1, kv[i][0], end - at - 1))
+                break;
+        if (!end || i == nkv) {
+            fm_error_set(err, FM_FAIL, "emit: template %s: unknown "
+                         "placeholder near \"%.20s\"", tname, at);
+            return FM_FAIL;
+        }
+        fputs(kv[i][1], f);
+        s = end + 1;
+    }
+    return FM_OK;
+}
+
+//---- entry points ----
+
+void fm_code_free(fm_code *c)
+{
+    if (!c)
+        return;
+    free(c->c_src);
+    free(c->h_src);
+    c->c_src = c->h_src = NULL;
+}
+
+// every name that reaches the generated text must be a plain identifier
+static int check_names(const fm_topo *t, const char *prefix, fm_error *err)
+{
+    if (!fm_ident_ok(prefix) || strlen(prefix) >= FM_NAME_MAX + 8) {
+        fm_error_set(err, FM_FAIL, "emit: '%s' is not a valid C prefix", prefix);
+        return FM_FAIL;
+    }
+    if (!t)
+        return FM_OK;
+    for (int b = 0; b < t->nbody; b++)
+        if (!fm_ident_ok(t->body[b].name)) {
+            fm_error_set(err, FM_FAIL, "emit: body name '%s' is not a valid "
+                         "identifier", t->body[b].name);
+            return FM_FAIL;
+        }
+    for (int i = 0; i < t->nparam; i++)
+        if (!fm_ident_ok(t->param[i].name)) {
+            fm_error_set(err, FM_FAIL, "emit: parameter name '%s' is not a "
+                         "valid identifier", t->param[i].name);
+            return FM_FAIL;
+        }
+    return FM_OK;
+}
+
+int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
+            const fm_emit_opts *opts, fm_code *out, fm_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (check_names(t, prefix, err))
+        return FM_FAIL;
+    int max_stmts = opts && opts->max_stmts > 0 ? opts->max_stmts : 200;
+    snprintf(out->prefix, sizeof out->prefix, "%s", prefix);
+    out->ndof = d->ndof;
+    out->nbody = d->nbody;
+
+    fn_stats st[FM_NQUANT];
+    memset(st, 0, sizeof st);
+    membuf body;
+    FILE *bf = mb_open(&body);
+    for (int k = 0; k < FM_NQUANT; k++)
+        if (put_function(bf, d, k, prefix, max_stmts, &st[k], err)) {
+            free(mb_close(&body));
+            return FM_FAIL;
+        }
+    mb_close(&body);
+    for (int k = 0; k < FM_NQUANT; k++) {
+        out->nout[k] = d->nout[k];
+        out->ops[k] = st[k].ops;
+        out->nstmt[k] = st[k].nstmt;
+        out->nchunk[k] = st[k].nchunk;
+        if (st[k].nwork > out->nwork)
+            out->nwork = st[k].nwork;
+    }
+
+    // the header: sizes, parameter indices, declarations
+    membuf defs, decls, hc, hh;
+    FILE *f = mb_open(&defs);
+    fprintf(f, "#define %s_NDOF %d\n#define %s_NBODY %d\n#define %s_NWORK %d\n"
+               "#define %s_NPARAM %d\n", prefix, d->ndof, prefix, d->nbody,
+            prefix, out->nwork, prefix, t ? t->nparam : 0);
+    for (int k = 0; k < FM_NQUANT; k++)
+        fprintf(f, "#define %s_NOUT_%s %d\n", prefix, fm_quantity_name[k],
+                d->nout[k]);
+    for (int i = 0; t && i < t->nparam; i++)
+        fprintf(f, "#define %s_P_%s %d\n", prefix, t->param[i].name, i);
+    mb_close(&defs);
+    f = mb_open(&decls);
+    for (int k = 0; k < FM_NQUANT; k++)
+        fprintf(f, "/* %s */\nvoid %s_%s(const double *q, const double *qd, "
+                   "const double *p,\n    double *out, double *w);\n",
+                quantity_doc[k], prefix, fm_quantity_name[k]);
+    mb_close(&decls);
+    char cname[FM_NAME_MAX + 16], hname[FM_NAME_MAX + 16], guard[FM_NAME_MAX + 16];
+    snprintf(cname, sizeof cname, "%s.c", prefix);
+    snprintf(hname, sizeof hname, "%s.h", prefix);
+    snprintf(guard, sizeof guard, "%s_H", prefix);
+    for (char *g = guard; *g; g++)
+        if (*g >= 'a' && *g <= 'z')
+            *g -= 32;
+    put_header(mb_open(&hc), t, d, prefix, cname, st, out->nwork);
+    mb_close(&hc);
+    put_header(mb_open(&hh), t, d, prefix, hname, st, out->nwork);
+    mb_close(&hh);
+
+    const char *const ckv[][2] = {
+        {"HEADER", hc.text}, {"PREFIX", prefix}, {"BODY", body.text}};
+    const char *const hkv[][2] = {
+        {"HEADER", hh.text}, {"PREFIX", prefix}, {"GUARD", guard},
+        {"DEFINES", defs.text}, {"DECLS", decls.text}};
+    membuf c = {0}, h = {0};
+    int rc = expand(mb_open(&c), "model.c.in", ckv, 3, err);
+    mb_close(&c);
+    if (!rc) {
+        rc = expand(mb_open(&h), "model.h.in", hkv, 5, err);
+        mb_close(&h);
+    }
+    free(body.text);
+    free(defs.text);
+    free(decls.text);
+    free(hc.text);
+    free(hh.text);
+    out->c_src = c.text;
+    out->h_src = h.text;
+    if (rc) {
+        fm_code_free(out);
+        return FM_FAIL;
+    }
+    return FM_OK;
+}

@@ -1,0 +1,49 @@
+/* emit_int.h: the emitter's plan of one function, shared by emit.c
+ * (planning, printing statements) and emit_file.c (files, templates) */
+#ifndef FM_EMIT_INT_H
+#define FM_EMIT_INT_H
+
+#include <stdio.h>
+#include "emit.h"
+
+enum { USE_Q = 1, USE_QD = 2, USE_P = 4, USE_OUT = 8, USE_W = 16 };
+
+typedef struct stmt {
+    fm_ex node;        /* the value computed (an output's root: unresolved) */
+    int out;           /* output index, or -1 for a temporary              */
+    int chunk;
+    int dup;           /* its candidate name is taken by an earlier one    */
+    char name[48];     /* temporaries: local name (hint, S3/C3 or t12)     */
+} stmt;
+
+typedef struct plan {
+    const fm_expool *x;
+    int top;                  /* nodes 0..top-1 are considered           */
+    unsigned char *need;      /* needed by some output                   */
+    unsigned char *mat;       /* a statement of its own                  */
+    int32_t *uses, *size;     /* resolved references; inline size       */
+    int32_t *st;              /* node -> its statement, or -1            */
+    int32_t *slot;            /* node -> w slot, or -1 (a local)          */
+    int32_t *last;            /* node -> last chunk that references it    */
+    int32_t *partner;         /* sin(x) <-> cos(x), or -1                 */
+    stmt *s;
+    int ns, nstmt_cap;
+    int nchunk, nwork;
+    /* printing state */
+    fm_ops ops;
+    unsigned used;            /* USE_* of the chunk being printed        */
+    int bad;                  /* a constant C cannot spell (inf, nan)    */
+} plan;
+
+/* plan the function computing ex[0..n-1]; NULL and err on failure */
+plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
+                      int max_stmts, const char *what, fm_error *err);
+void emit_plan_free(plan *p);
+/* print statement s; label names an output entry (NULL: "out[i]");
+ * adds to p->ops and p->used */
+void emit_put_stmt(plan *p, FILE *f, const stmt *s, const char *indent,
+                   const char *label);
+/* exit on exhaustion */
+void *emit_xcalloc(size_t n, size_t size);
+
+#endif

@@ -1,0 +1,1 @@
+flange: {armature: 1}

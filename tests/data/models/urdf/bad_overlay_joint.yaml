@@ -1,0 +1,2 @@
+shoulder: {armature: 1}
+wrist: {armature: 1}

@@ -1,0 +1,1 @@
+elbow: {stiffness: 10}

@@ -1,0 +1,2 @@
+elbow:
+  unactuated: {k: 10}

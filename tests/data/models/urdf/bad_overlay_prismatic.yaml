@@ -1,0 +1,1 @@
+rail: {torsional: {k: 1, d: 1}}

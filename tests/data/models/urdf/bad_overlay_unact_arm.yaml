@@ -1,0 +1,1 @@
+elbow: {unactuated: {k: 1, d: 1}, armature: 2}

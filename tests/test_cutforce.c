@@ -1,0 +1,356 @@
+/* test_cutforce.c: milling forces against closed-form solutions.
+ *
+ * Frame of Altintas (Manufacturing Automation, ch. 2): feed along +x,
+ * cutter turning clockwise seen from the spindle (M3), immersion angle phi
+ * measured clockwise from +y, so the edge of a tooth at phi points along
+ * (sin phi, cos phi, 0) and the chip is h = c sin(phi).  The tool pose
+ * puts tooth 0 there at spindle angle phi: x_t = +y, y_t = -x, z_t = +z.
+ * Per unit axial length the force on the tool is
+ *     fx = -(Ktc h + Kte) cos phi - (Krc h + Kre) sin phi
+ *     fy =  (Ktc h + Kte) sin phi - (Krc h + Kre) cos phi
+ *     fz = -(Kac h + Kae)               (the axis points to the shank)
+ * and G below is its antiderivative in phi.  Averages over a revolution:
+ * (N a / 2pi) [G]_{phi_st}^{phi_ex}; instantaneous helical forces: for
+ * tooth j, z in [0, a] maps to phi_j - k_beta z, so the force is
+ * (1 / k_beta) [G] over the engaged part of [phi_j - k_beta a, phi_j].
+ */
+#include "fmtest.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "mill.h"
+
+//---- the closed forms ----
+
+typedef struct coefs {
+    double kc[3], ke[3]; /* SI */
+    double c;            /* feed per tooth, m */
+} coefs;
+
+// antiderivative in phi of the force per unit axial length
+static void G(const coefs *k, double p, double g[3])
+{
+    double c = k->c, s = sin(p), co = cos(p);
+    double ss = p / 2 - sin(2 * p) / 4; /* int sin^2 */
+    double sc = s * s / 2;              /* int sin cos */
+    g[0] = -k->kc[0] * c * sc - k->ke[0] * s - k->kc[1] * c * ss +
+           k->ke[1] * co;
+    g[1] = k->kc[0] * c * ss - k->ke[0] * co - k->kc[1] * c * sc -
+           k->ke[1] * s;
+    g[2] = k->kc[2] * c * co - k->ke[2] * p;
+}
+
+typedef struct chip_geom chip_geom;
+static void seg_force(const coefs *k, const chip_geom *g, double p0,
+                      double p1, double F[3]);
+
+// mean force over a revolution with the whole depth a engaged
+static void mean_force(const coefs *k, const chip_geom *g, int N, double a,
+                       double st, double ex, double F[3])
+{
+    seg_force(k, g, st, ex, F);
+    for (int i = 0; i < 3; i++)
+        F[i] *= N * a / (2 * M_PI);
+}
+
+// instantaneous force at spindle angle phi with helix constant kb
+static void inst_force(const coefs *k, const chip_geom *g, int N, double a,
+                       double kb, double st, double ex, double phi,
+                       double F[3])
+{
+    memset(F, 0, 3 * sizeof *F);
+    for (int j = 0; j < N; j++) {
+        double hi = phi + j * 2 * M_PI / N, lo = hi - kb * a;
+        // engaged windows [st, ex] + 2 pi m overlapping [lo, hi]
+        for (long m = (long)floor((lo - ex) / (2 * M_PI));
+             st + 2 * M_PI * m <= hi; m++) {
+            double w0 = fmax(lo, st + 2 * M_PI * m);
+            double w1 = fmin(hi, ex + 2 * M_PI * m);
+            if (w1 <= w0)
+                continue;
+            double d[3];
+            seg_force(k, g, w0 - 2 * M_PI * m, w1 - 2 * M_PI * m, d);
+            for (int i = 0; i < 3; i++)
+                F[i] += d[i] / kb;
+        }
+    }
+}
+
+/* The closed forms take h = c sin(phi) over the whole arc.  In partial
+ * immersion the true chip near the free face y = yf (the uncut block side)
+ * is cut short by that face: along the edge's radius, material reaches
+ * only (R cos phi - yf) / cos phi.  The simulation follows the geometry,
+ * so partial immersions are checked against the same integrals done by
+ * quadrature with that limit (the closed form differs by order f_z / R,
+ * printed). */
+typedef struct chip_geom {
+    double R, yf;
+    int face; /* 0: no free face in the arc (half immersion, slotting) */
+} chip_geom;
+
+// force per unit axial length at phi
+static void f_unit(const coefs *k, const chip_geom *g, double p, double f[3])
+{
+    double s = sin(p), co = cos(p), h = k->c * s;
+    if (g->face && fabs(co) > 1e-12)
+        h = fmin(h, fmax(0, (g->R * co - g->yf) / co));
+    double ft = k->kc[0] * h + k->ke[0], fr = k->kc[1] * h + k->ke[1];
+    f[0] = -ft * co - fr * s;
+    f[1] = ft * s - fr * co;
+    f[2] = -(k->kc[2] * h + k->ke[2]);
+}
+
+// int_{p0}^{p1} f dphi: the closed form, or Simpson with the chip limit
+static void seg_force(const coefs *k, const chip_geom *g, double p0,
+                      double p1, double F[3])
+{
+    if (!g->face) {
+        double g0[3], g1[3];
+        G(k, p0, g0);
+        G(k, p1, g1);
+        for (int i = 0; i < 3; i++)
+            F[i] = g1[i] - g0[i];
+        return;
+    }
+    int n = 4000;
+    double hstep = (p1 - p0) / n;
+    memset(F, 0, 3 * sizeof *F);
+    for (int i = 0; i <= n; i++) {
+        double w = i == 0 || i == n ? 1 : i % 2 ? 4 : 2, f[3];
+        f_unit(k, g, p0 + i * hstep, f);
+        for (int c = 0; c < 3; c++)
+            F[c] += w * f[c] * hstep / 3;
+    }
+}
+
+//---- the simulated cut ----
+
+typedef struct scenario {
+    int teeth;
+    double helix_deg, feed_mm, ap_mm, ae_mm;
+    int down;        /* 1 down milling, 0 up milling (ae = D: slotting) */
+    double step_deg;
+    double dz_mm;
+} scenario;
+
+static const double D = 10e-3;
+
+// Al7075 of models/materials/al7075.yaml, per dz, SI
+static void al7075(fm_material *m)
+{
+    memset(m, 0, sizeof *m);
+    double kc[3] = {796e6, 168.8e6, 222e6}, ke[3] = {27.7e3, 30.8e3, 1.4e3};
+    memcpy(m->kc, kc, sizeof kc);
+    memcpy(m->ke, ke, sizeof ke);
+}
+
+static void engagement(const scenario *sc, double *st, double *ex,
+                       chip_geom *g)
+{
+    double R = D / 2, ae = sc->ae_mm * 1e-3, w = acos((R - ae) / R);
+    g->R = R;
+    g->face = fabs(ae - R) > 1e-12 && ae < D;
+    g->yf = sc->down ? -R + ae : R - ae;
+    if (sc->ae_mm * 1e-3 >= D) {
+        *st = 0;
+        *ex = M_PI;
+    } else if (sc->down) {
+        *st = M_PI - w;
+        *ex = M_PI;
+    } else {
+        *st = 0;
+        *ex = w;
+    }
+}
+
+/* Run a straight cut along +x in a block that was already machined up to
+ * x = 15 mm (pre-cut along the nominal sweep, so steady state comes after
+ * one tooth pass), for settle + count steps; F[step][3] of the last count
+ * steps, and their spindle angles. */
+static void run_cut(const scenario *sc, int settle, int count, double *F,
+                    double *phis)
+{
+    const double R = D / 2, ap = sc->ap_mm * 1e-3, ae = sc->ae_mm * 1e-3;
+    const double W = 2e-3, x1 = 15e-3;
+    double lo[3] = {0, 0, -1e-3}, hi[3] = {40e-3, 0, ap};
+    if (ae >= D) {
+        lo[1] = -R - W;
+        hi[1] = R + W;
+    } else if (sc->down) {
+        lo[1] = -R - W;
+        hi[1] = -R + ae;
+    } else {
+        lo[1] = R - ae;
+        hi[1] = R + W;
+    }
+    fm_error err = {0};
+    fm_stock *st = fm_stock_block(lo, hi, 0.1e-3, &err);
+    assert_non_null(st);
+    for (double x = -R - 2e-3; x < x1 - 1e-9; x += 1e-3) {
+        fm_cyl a = {{x, 0, 0}, {0, 0, 1}, R, 10e-3}, b = a;
+        b.tip[0] = fmin(x + 1e-3, x1);
+        fm_stock_cut(st, &a, &b);
+    }
+    fm_mill_cfg cfg;
+    fm_mill_cfg_defaults(&cfg);
+    cfg.tool = (fm_tool){D, sc->helix_deg * M_PI / 180, 10e-3, sc->teeth};
+    al7075(&cfg.mat);
+    cfg.dir = -1;
+    cfg.dz = sc->dz_mm * 1e-3;
+    fm_mill *m = fm_mill_new(&cfg, st, &err);
+    assert_non_null(m);
+    double step = sc->step_deg * M_PI / 180;
+    double adv = sc->feed_mm * 1e-3 * sc->teeth / (2 * M_PI); /* m per rad */
+    for (int i = 0; i < settle + count; i++) {
+        double phi = i * step;
+        double pose[12] = {x1 + adv * phi, 0, 0, 0, -1, 0, 1, 0, 0, 0, 0, 1};
+        fm_mill_out o;
+        fm_mill_step(m, pose, phi, &o);
+        if (i >= settle) {
+            memcpy(F + 3 * (i - settle), o.force, sizeof o.force);
+            phis[i - settle] = phi;
+        }
+    }
+    fm_mill_free(m);
+    fm_stock_free(st);
+}
+
+static coefs coefs_of(const scenario *sc)
+{
+    fm_material m;
+    al7075(&m);
+    coefs k;
+    memcpy(k.kc, m.kc, sizeof k.kc);
+    memcpy(k.ke, m.ke, sizeof k.ke);
+    k.c = sc->feed_mm * 1e-3;
+    return k;
+}
+
+//---- averages over whole revolutions ----
+
+static void check_mean(const scenario *sc)
+{
+    int per_rev = (int)lround(360 / sc->step_deg), revs = 3;
+    int n = per_rev * revs;
+    double *F = malloc(sizeof *F * 3 * n), *phis = malloc(sizeof *phis * n);
+    run_cut(sc, per_rev, n, F, phis);
+    double sim[3] = {0, 0, 0}, ref[3], cf[3], st, ex;
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++)
+            sim[k] += F[3 * i + k] / n;
+    coefs c = coefs_of(sc);
+    chip_geom g, none;
+    engagement(sc, &st, &ex, &g);
+    none = g;
+    none.face = 0;
+    mean_force(&c, &g, sc->teeth, sc->ap_mm * 1e-3, st, ex, ref);
+    mean_force(&c, &none, sc->teeth, sc->ap_mm * 1e-3, st, ex, cf);
+    double scale = sqrt(ref[0] * ref[0] + ref[1] * ref[1] + ref[2] * ref[2]);
+    print_message("N=%d beta=%g fz=%g ae=%g %s: mean F sim (%.3f %.3f %.3f) "
+                  "%s (%.3f %.3f %.3f), closed form (%.3f %.3f %.3f) N\n",
+                  sc->teeth, sc->helix_deg, sc->feed_mm, sc->ae_mm,
+                  sc->down ? "down" : "up", sim[0], sim[1], sim[2],
+                  g.face ? "face-limited chip" : "reference", ref[0],
+                  ref[1], ref[2], cf[0], cf[1], cf[2]);
+    // 1% of each component, or of the resultant for a component near 0
+    for (int k = 0; k < 3; k++)
+        assert_close(sim[k], ref[k], 0.01, 0.05 * scale);
+    free(F);
+    free(phis);
+}
+
+static void test_mean_down(void **state)
+{
+    (void)state;
+    scenario s[] = {{2, 30, 0.13, 2, 5, 1, 1, 0.05},
+                    {2, 30, 0.05, 2, 2, 1, 1, 0.05},
+                    {3, 45, 0.20, 3, 3, 1, 1, 0.05},
+                    {4, 0, 0.10, 2, 5, 1, 0.1, 0.05}};
+    for (size_t i = 0; i < sizeof s / sizeof *s; i++)
+        check_mean(&s[i]);
+}
+
+static void test_mean_up(void **state)
+{
+    (void)state;
+    scenario s[] = {{2, 30, 0.13, 2, 5, 0, 1, 0.05},
+                    {3, 45, 0.08, 3, 2.5, 0, 1, 0.05},
+                    {2, 0, 0.20, 2, 1, 0, 0.1, 0.05}};
+    for (size_t i = 0; i < sizeof s / sizeof *s; i++)
+        check_mean(&s[i]);
+}
+
+static void test_mean_slot(void **state)
+{
+    (void)state;
+    scenario s[] = {{2, 30, 0.10, 2, 10, 1, 1, 0.05},
+                    {4, 40, 0.05, 1, 10, 1, 1, 0.05}};
+    for (size_t i = 0; i < sizeof s / sizeof *s; i++)
+        check_mean(&s[i]);
+}
+
+//---- instantaneous helical forces ----
+
+// every step of one revolution: |F_sim - F_exact| <= 1% of the peak
+static void check_inst(const scenario *sc)
+{
+    int per_rev = (int)lround(360 / sc->step_deg);
+    double *F = malloc(sizeof *F * 3 * per_rev);
+    double *phis = malloc(sizeof *phis * per_rev);
+    run_cut(sc, per_rev, per_rev, F, phis);
+    coefs c = coefs_of(sc);
+    double st, ex, kb = 2 * tan(sc->helix_deg * M_PI / 180) / D;
+    chip_geom g;
+    engagement(sc, &st, &ex, &g);
+    double peak = 0, worst = 0;
+    double (*ref)[3] = malloc(sizeof *ref * per_rev);
+    for (int i = 0; i < per_rev; i++) {
+        inst_force(&c, &g, sc->teeth, sc->ap_mm * 1e-3, kb, st, ex, phis[i],
+                   ref[i]);
+        peak = fmax(peak, sqrt(ref[i][0] * ref[i][0] +
+                               ref[i][1] * ref[i][1] +
+                               ref[i][2] * ref[i][2]));
+    }
+    for (int i = 0; i < per_rev; i++) {
+        double d0 = F[3 * i] - ref[i][0], d1 = F[3 * i + 1] - ref[i][1],
+               d2 = F[3 * i + 2] - ref[i][2];
+        worst = fmax(worst, sqrt(d0 * d0 + d1 * d1 + d2 * d2));
+        if (getenv("FM_DEBUG"))
+            print_message("%4d %9.3f %9.3f %9.3f | %9.3f %9.3f %9.3f\n", i,
+                          F[3 * i], F[3 * i + 1], F[3 * i + 2], ref[i][0],
+                          ref[i][1], ref[i][2]);
+    }
+    print_message("N=%d beta=%g fz=%g ae=%g %s dz=%g: peak %.2f N, worst "
+                  "instantaneous error %.3f N (%.2f%%)\n", sc->teeth,
+                  sc->helix_deg, sc->feed_mm, sc->ae_mm,
+                  sc->down ? "down" : "up", sc->dz_mm, peak, worst,
+                  100 * worst / peak);
+    assert_true(worst <= 0.01 * peak);
+    free(ref);
+    free(F);
+    free(phis);
+}
+
+static void test_instantaneous(void **state)
+{
+    (void)state;
+    scenario s[] = {{2, 30, 0.13, 2, 5, 1, 1, 0.05},
+                    {2, 30, 0.13, 2, 5, 0, 1, 0.05},
+                    {3, 45, 0.10, 3, 10, 1, 1, 0.05},
+                    {4, 20, 0.08, 2, 2, 1, 1, 0.05}};
+    for (size_t i = 0; i < sizeof s / sizeof *s; i++)
+        check_inst(&s[i]);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_mean_down),
+        cmocka_unit_test(test_mean_up),
+        cmocka_unit_test(test_mean_slot),
+        cmocka_unit_test(test_instantaneous),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,232 @@
+/* test_mill.c: whole runs with an ideally stiff machine: removed volume,
+ * a path offset seen on the right face, entry and exit ramps, and the
+ * independence of the result from the removal interval */
+#include "fmtest.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "job.h"
+
+// |F| per step, collected by the run callback
+typedef struct trace {
+    double *f;
+    long n, cap;
+} trace;
+
+static void collect(void *ctx, double t, double phi, const fm_mill_out *o)
+{
+    (void)t;
+    (void)phi;
+    trace *tr = ctx;
+    if (tr->n == tr->cap) {
+        tr->cap = tr->cap ? 2 * tr->cap : 4096;
+        tr->f = realloc(tr->f, sizeof *tr->f * (size_t)tr->cap);
+        assert_non_null(tr->f);
+    }
+    tr->f[tr->n++] = sqrt(o->force[0] * o->force[0] +
+                          o->force[1] * o->force[1] +
+                          o->force[2] * o->force[2]);
+}
+
+static void load(fm_job *j, const char *rel)
+{
+    fm_error err = {0};
+    if (fm_job_load(j, fm_test_src(rel), NULL, &err))
+        fail_msg("%s", err.msg);
+}
+
+static void run(const fm_job *j, fm_run *r, trace *tr)
+{
+    fm_error err = {0};
+    if (fm_job_run(j, r, tr ? collect : NULL, tr, 0, &err))
+        fail_msg("%s", err.msg);
+}
+
+//---- volume ----
+
+static void test_removed_volume(void **state)
+{
+    (void)state;
+    fm_job j;
+    fm_run r;
+    load(&j, "tests/data/jobs/straight.yaml");
+    run(&j, &r, NULL);
+    // a_p a_e L = 2 * 5 * 30 mm^3
+    assert_close(r.expected, 2e-3 * 5e-3 * 30e-3, 1e-12, 0);
+    print_message("removed %.6g mm^3, ideal %.6g, a_p a_e L %.6g\n",
+                  r.vol_removed * 1e9, r.vol_ideal_removed * 1e9,
+                  r.expected * 1e9);
+    assert_close(r.vol_removed, r.expected, 0.005, 0);
+    assert_close(r.vol_ideal_removed, r.expected, 0.005, 0);
+    // the machined part is the ideal one: no surface error
+    fm_stock_diff d;
+    fm_error err = {0};
+    assert_int_equal(fm_stock_compare(r.stock, r.ideal, &d, NULL, &err), 0);
+    assert_true(d.all.max_abs < 1e-6);
+    fm_run_free(&r);
+    fm_job_free(&j);
+}
+
+//---- offset ----
+
+static void test_offset_moves_wall(void **state)
+{
+    (void)state;
+    fm_job j;
+    fm_run r;
+    load(&j, "tests/data/jobs/straight.yaml");
+    // the tool centre 0.1 mm towards the material: the wall x = 5 mm
+    // (the stock's -x facing surface) moves to 5.1 mm: overcut there
+    const double delta = 0.1e-3;
+    j.offset[0] = delta;
+    run(&j, &r, NULL);
+    fm_stock_diff d;
+    fm_error err = {0};
+    assert_int_equal(fm_stock_compare(r.stock, r.ideal, &d, NULL, &err), 0);
+    print_message("face -x: %d points, mean %.4g mm, max |d| %.4g mm; "
+                  "floor +z mean %.3g mm\n", d.face[0].n,
+                  d.face[0].mean * 1e3, d.face[0].max_abs * 1e3,
+                  d.face[5].mean * 1e3);
+    assert_true(d.face[0].n > 100);
+    assert_close(d.face[0].mean, -delta, 1e-6, 0);
+    assert_close(d.face[0].max_abs, delta, 1e-6, 0);
+    // the floor and the far side of the block are where they should be
+    assert_true(fabs(d.face[5].mean) < 1e-9 && d.face[1].max_abs < 1e-9);
+    // and the extra volume is the slab a_p delta L
+    assert_close(r.vol_removed - r.vol_ideal_removed, 2e-3 * delta * 30e-3,
+                 0.01, 0);
+    fm_run_free(&r);
+    fm_job_free(&j);
+}
+
+//---- entry and exit ----
+
+// the force ramps up over the engagement length and down at the exit,
+// without spikes: the per-revolution maximum grows (shrinks) and never
+// exceeds the steady maximum by more than 2%
+static void test_entry_exit(void **state)
+{
+    (void)state;
+    fm_job j;
+    fm_run r;
+    trace tr = {0};
+    load(&j, "tests/data/jobs/straight.yaml");
+    run(&j, &r, &tr);
+    int per_rev = (int)lround(2 * M_PI / j.step);
+    long revs = tr.n / per_rev;
+    double *env = calloc((size_t)revs, sizeof *env);
+    for (long i = 0; i < revs * per_rev; i++)
+        env[i / per_rev] = fmax(env[i / per_rev], tr.f[i]);
+    // travel per revolution and the tool centre y at each revolution
+    double adv = j.feed_per_tooth * j.mill.tool.teeth, y0 = j.path.start[1];
+    double R = j.mill.tool.diameter / 2;
+    // steady: centre y in [R + 1, L - R - 1] mm (the whole arc in the block)
+    double steady = 0;
+    long first = -1, last = -1;
+    for (long k = 0; k < revs; k++) {
+        double y = y0 + (k + 0.5) * adv;
+        if (y > 1e-3 && y < 30e-3 - R - 1e-3)
+            steady = fmax(steady, env[k]);
+        if (env[k] > 0 && first < 0)
+            first = k;
+        if (env[k] > 0)
+            last = k;
+    }
+    // first contact when the tool front reaches the block (c = -R), last
+    // when the wall point leaves it (c = L)
+    double y_first = y0 + first * adv, y_last = y0 + (last + 1) * adv;
+    print_message("first cut at y = %.3f mm, last at %.3f mm, steady max "
+                  "%.2f N\n", y_first * 1e3, y_last * 1e3, steady);
+    assert_true(fabs(y_first + R) <= 2 * adv);
+    assert_true(fabs(y_last - 30e-3) <= 2 * adv);
+    double top = 0;
+    for (long i = 0; i < tr.n; i++)
+        top = fmax(top, tr.f[i]);
+    assert_true(top <= 1.02 * steady);
+    // the engaged arc spans y in [c, c + R]: entry while the centre c goes
+    // from -R to 0, exit from L - R to L
+    for (long k = first + 1; k < revs; k++) {
+        double y = y0 + (k + 0.5) * adv;
+        if (y < -adv)
+            assert_true(env[k] >= env[k - 1] - 0.005 * steady);
+        if (y > 30e-3 - R + adv)
+            assert_true(env[k] <= env[k - 1] + 0.005 * steady);
+    }
+    free(env);
+    free(tr.f);
+    fm_run_free(&r);
+    fm_job_free(&j);
+}
+
+//---- removal interval ----
+
+// the chip memory carries the regeneration and the stock only bounds the
+// material, so updating the stock every 4 steps or every 2 revolutions
+// gives the same forces and the same workpiece
+static void test_removal_interval(void **state)
+{
+    (void)state;
+    fm_job j;
+    fm_run r[2];
+    trace tr[2] = {{0}, {0}};
+    int every[2] = {4, 360};
+    for (int k = 0; k < 2; k++) {
+        load(&j, "tests/data/jobs/straight.yaml");
+        j.mill.removal_every = every[k];
+        // a 12 mm long block keeps the frequent-removal run short
+        j.stock_hi[1] = 12e-3;
+        j.path.move[0].to[1] = 18e-3;
+        run(&j, &r[k], &tr[k]);
+        fm_job_free(&j);
+    }
+    assert_int_equal(tr[0].n, tr[1].n);
+    double peak = 0, worst = 0;
+    for (long i = 0; i < tr[0].n; i++) {
+        peak = fmax(peak, tr[0].f[i]);
+        worst = fmax(worst, fabs(tr[0].f[i] - tr[1].f[i]));
+        if (getenv("FM_DEBUG") && fabs(tr[0].f[i] - tr[1].f[i]) > 1e-6)
+            print_message("step %ld: %.4f %.4f\n", i, tr[0].f[i], tr[1].f[i]);
+    }
+    print_message("removal every 4 vs 360 steps: worst |dF| %.3g N of %.1f "
+                  "N\n", worst, peak);
+    assert_true(peak > 100);
+    assert_true(worst <= 1e-9 * peak);
+    assert_close(r[0].vol_removed, r[1].vol_removed, 1e-9, 0);
+    for (int k = 0; k < 2; k++) {
+        free(tr[k].f);
+        fm_run_free(&r[k]);
+    }
+}
+
+//---- G-code and inline paths agree ----
+
+static void test_gcode_same_as_inline(void **state)
+{
+    (void)state;
+    fm_job a, b;
+    load(&a, "tests/data/jobs/straight.yaml");
+    load(&b, "tests/data/jobs/straight-gcode.yaml");
+    // the G-code program starts above, goes down in a rapid, cuts, leaves
+    assert_int_equal(b.path.n, 3);
+    assert_true(b.path.move[0].rapid && !b.path.move[1].rapid);
+    assert_close(b.path.move[1].speed, a.path.move[0].speed, 1e-12, 0);
+    for (int k = 0; k < 3; k++)
+        assert_close(b.path.move[1].to[k], a.path.move[0].to[k], 1e-12,
+                     1e-9);
+    fm_job_free(&a);
+    fm_job_free(&b);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_removed_volume),
+        cmocka_unit_test(test_offset_moves_wall),
+        cmocka_unit_test(test_entry_exit),
+        cmocka_unit_test(test_removal_interval),
+        cmocka_unit_test(test_gcode_same_as_inline),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

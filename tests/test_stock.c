@@ -1,0 +1,729 @@
+/* test_stock.c: the tri-dexel workpiece against analytic geometry */
+#include "fmtest.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "stock_impl.h"
+
+#define MM 1e-3
+
+//---- helpers ----
+
+/* |a - b| <= tol, printing both on failure */
+#define assert_near(a, b, tol)                                              \
+    near_check((a), (b), (tol), #a, #b, __FILE__, __LINE__)
+static void near_check(double a, double b, double tol, const char *ea,
+                       const char *eb, const char *file, int line)
+{
+    if (!(fabs(a - b) <= tol)) {
+        print_error("%s:%d: %s = %.17g and %s = %.17g differ by %.3g "
+                    "(allowed %.3g)\n", file, line, ea, a, eb, b,
+                    fabs(a - b), tol);
+        _fail(file, line);
+    }
+}
+
+static fm_stock *block(double x, double y, double z, double h)
+{
+    double lo[3] = {0, 0, 0}, hi[3] = {x, y, z};
+    fm_error err = {0};
+    fm_stock *s = fm_stock_block(lo, hi, h, &err);
+    assert_non_null(s);
+    return s;
+}
+
+/* a vertical flat-end cutter of radius r with its tip at p */
+static fm_cyl vcyl(double x, double y, double z, double r)
+{
+    fm_cyl c = {{x, y, z}, {0, 0, 1}, r, 50 * MM};
+    return c;
+}
+
+static const fm_ray *ray(const fm_stock *s, int a, int iu, int iv)
+{
+    const fm_family *f = &s->fam[a];
+    return &f->ray[(size_t)iu + (size_t)f->nu * iv];
+}
+
+/* the exact distance from p to the solid cylinder c moved by lam D */
+static double cyl_dist(const fm_cyl *c, const double D[3], double lam,
+                       const double p[3])
+{
+    double q[3], t = 0, w2 = 0;
+    for (int k = 0; k < 3; k++)
+        w2 += c->axis[k] * c->axis[k];
+    for (int k = 0; k < 3; k++) {
+        q[k] = p[k] - c->tip[k] - lam * D[k];
+        t += q[k] * c->axis[k] / sqrt(w2);
+    }
+    double rho2 = 0;
+    for (int k = 0; k < 3; k++) {
+        double e = q[k] - t * c->axis[k] / sqrt(w2);
+        rho2 += e * e;
+    }
+    double dt = t < 0 ? -t : t > c->len ? t - c->len : 0;
+    double dr = sqrt(rho2) > c->r ? sqrt(rho2) - c->r : 0;
+    return sqrt(dt * dt + dr * dr);
+}
+
+/* distance from p to the swept solid: convex in lam, so a golden-section
+ * search finds the minimum to rounding */
+static double sweep_dist(const fm_cyl *c, const double D[3], const double p[3])
+{
+    double a = 0, b = 1, g = (sqrt(5.0) - 1) / 2;
+    double x1 = b - g * (b - a), x2 = a + g * (b - a);
+    double f1 = cyl_dist(c, D, x1, p), f2 = cyl_dist(c, D, x2, p);
+    for (int it = 0; it < 90; it++) {
+        if (f1 <= f2) {
+            b = x2, x2 = x1, f2 = f1;
+            x1 = b - g * (b - a), f1 = cyl_dist(c, D, x1, p);
+        } else {
+            a = x1, x1 = x2, f1 = f2;
+            x2 = a + g * (b - a), f2 = cyl_dist(c, D, x2, p);
+        }
+    }
+    double f = fmin(f1, f2);
+    f = fmin(f, fmin(cyl_dist(c, D, 0, p), cyl_dist(c, D, 1, p)));
+    return f;
+}
+
+//---- building ----
+
+// a block's volume is exact, also when the spacing does not divide it
+static void test_block_volume(void **state)
+{
+    (void)state;
+    fm_stock *s = block(30 * MM, 20 * MM, 10 * MM, 1 * MM);
+    assert_close(fm_stock_volume(s), 30 * 20 * 10 * 1e-9, 1e-12, 0);
+    assert_true(fm_stock_bytes(s) > (30 * 20 + 30 * 10 + 20 * 10) * 32);
+    fm_stock_free(s);
+    s = block(30.5 * MM, 20.3 * MM, 10.1 * MM, 1 * MM);
+    assert_close(fm_stock_volume(s), 30.5 * 20.3 * 10.1 * 1e-9, 1e-12, 0);
+    double lo[3], hi[3], h;
+    fm_stock_bounds(s, lo, hi, &h);
+    assert_true(h <= 1 * MM && h > 0.9 * MM);
+    assert_close(hi[0], 30.5 * MM, 1e-15, 0);
+    fm_stock_free(s);
+}
+
+// bad sizes give an error, never a crash
+static void test_bad_sizes(void **state)
+{
+    (void)state;
+    double lo[3] = {0, 0, 0}, hi[3] = {0.01, 0.01, 0.01};
+    double flat[3] = {0.01, 0, 0.01}, inv[3] = {-1, 0.01, 0.01};
+    fm_error err = {0};
+    assert_null(fm_stock_block(lo, hi, 0, &err));
+    assert_int_equal(err.code, FM_BADINPUT);
+    err.code = 0;
+    assert_null(fm_stock_block(lo, hi, -1e-3, &err));
+    assert_null(fm_stock_block(lo, hi, NAN, &err));
+    assert_null(fm_stock_block(lo, flat, 1e-3, &err));
+    assert_null(fm_stock_block(lo, inv, 1e-3, &err));
+    double big[3] = {1e3, 1e3, 1e3};
+    err.code = 0;
+    assert_null(fm_stock_block(lo, big, 1e-6, &err));
+    assert_int_equal(err.code, FM_BADINPUT);
+    double nanv[3] = {NAN, 0.01, 0.01};
+    assert_null(fm_stock_block(lo, nanv, 1e-3, &err));
+    // a degenerate tool cuts nothing
+    fm_stock *s = block(10 * MM, 10 * MM, 10 * MM, 1 * MM);
+    fm_cyl c = vcyl(5 * MM, 5 * MM, 5 * MM, 0);
+    fm_stock_cut(s, &c, &c);
+    c.r = 1 * MM;
+    c.axis[2] = 0;
+    fm_stock_cut(s, &c, &c);
+    c.axis[2] = 1;
+    c.tip[0] = NAN;
+    fm_stock_cut(s, &c, &c);
+    assert_close(fm_stock_volume(s), 1e-6, 1e-12, 0);
+    fm_stock_free(s);
+}
+
+//---- removal ----
+
+// a slot cut by a translating cylinder removes the stadium prism
+static void test_slot_volume(void **state)
+{
+    (void)state;
+    double h = 0.1 * MM, r = 3 * MM, depth = 4 * MM, len = 20 * MM;
+    fm_stock *s = block(40 * MM, 20 * MM, 10 * MM, h);
+    double v0 = fm_stock_volume(s);
+    fm_cyl a = vcyl(10 * MM, 10 * MM, 10 * MM - depth, r);
+    fm_cyl b = vcyl(10 * MM + len, 10 * MM, 10 * MM - depth, r);
+    fm_stock_cut(s, &a, &b);
+    double removed = v0 - fm_stock_volume(s);
+    double exact = depth * (M_PI * r * r + 2 * r * len);
+    // only the two half discs are curved across the rays; each family
+    // misplaces at most a band one spacing wide along the stadium outline
+    double bound = (2 * M_PI * r) * h * depth;
+    assert_true(fabs(removed - exact) < bound / 4);
+    // the x- and z-families alone: x-ray ends are exact on the half discs
+    // so only the sampling in y across them errs
+    fm_stock_free(s);
+}
+
+// many tiny steps remove exactly what one step does: nothing is skipped
+// between the positions
+static void test_steps_equal_one(void **state)
+{
+    (void)state;
+    double h = 0.2 * MM, r = 2.5 * MM;
+    fm_stock *one = block(20 * MM, 12 * MM, 6 * MM, h);
+    fm_stock *many = fm_stock_copy(one);
+    fm_cyl a = vcyl(4 * MM, 6 * MM, 3 * MM, r);
+    fm_cyl b = vcyl(16 * MM, 7 * MM, 3.5 * MM, r); // ramps up and sideways
+    fm_stock_cut(one, &a, &b);
+    int n = 400;
+    fm_cyl p = a;
+    for (int k = 1; k <= n; k++) {
+        fm_cyl q = a;
+        for (int i = 0; i < 3; i++)
+            q.tip[i] = a.tip[i] + (b.tip[i] - a.tip[i]) * k / n;
+        fm_stock_cut(many, &p, &q);
+        p = q;
+    }
+    fm_stock_diff d;
+    fm_error err = {0};
+    assert_int_equal(fm_stock_compare(many, one, &d, NULL, &err), 0);
+    for (int k = 0; k < 3; k++)
+        assert_int_equal(d.topo[k], 0);
+    assert_true(d.all.n > 0);
+    assert_true(d.all.max_abs < 1e-12);
+    assert_close(fm_stock_volume(many), fm_stock_volume(one), 1e-12, 0);
+    // positions alone (no sweep) would leave ridges between them
+    fm_stock *jumps = block(20 * MM, 12 * MM, 6 * MM, h);
+    for (int k = 0; k <= 4; k++) {
+        fm_cyl q = a;
+        for (int i = 0; i < 3; i++)
+            q.tip[i] = a.tip[i] + (b.tip[i] - a.tip[i]) * k / 4;
+        fm_stock_cut(jumps, &q, &q);
+    }
+    assert_true(fm_stock_volume(jumps) > fm_stock_volume(one) + 1e-9);
+    fm_stock_free(jumps);
+    fm_stock_free(one);
+    fm_stock_free(many);
+}
+
+// the floor of a cut: z-dexel ends exactly at the tip, for rays well
+// inside the slot
+static void test_floor_exact(void **state)
+{
+    (void)state;
+    double h = 0.25 * MM, r = 3 * MM, zt = 6.123456789 * MM;
+    fm_stock *s = block(30 * MM, 20 * MM, 10 * MM, h);
+    fm_cyl a = vcyl(8 * MM, 9 * MM, zt, r);
+    fm_cyl b = vcyl(22 * MM, 11 * MM, zt, r);
+    fm_stock_cut(s, &a, &b);
+    int checked = 0;
+    for (int j = 0; j < s->n[1]; j++) {
+        for (int i = 0; i < s->n[0]; i++) {
+            double x = s->c[0][i], y = s->c[1][j];
+            // distance to the tip's path
+            double dx = 14 * MM, dy = 2 * MM;
+            double t = ((x - 8 * MM) * dx + (y - 9 * MM) * dy) /
+                       (dx * dx + dy * dy);
+            t = t < 0 ? 0 : t > 1 ? 1 : t;
+            double ex = x - 8 * MM - t * dx, ey = y - 9 * MM - t * dy;
+            double dist = sqrt(ex * ex + ey * ey);
+            const fm_ray *rr = ray(s, 2, i, j);
+            const double *v = fm_ray_cv(rr);
+            assert_int_equal(rr->n, 1);
+            if (dist < r - 1e-9) {
+                assert_true(fabs(v[1] - zt) <= 1e-12);
+                checked++;
+            } else if (dist > r + 1e-9) {
+                assert_true(v[1] == 10 * MM);
+            }
+            assert_true(v[0] == 0);
+        }
+    }
+    assert_true(checked > 1000);
+    fm_stock_free(s);
+}
+
+// a side wall at x = x0 -+ r: the x-dexel ends exact
+static void test_wall_exact(void **state)
+{
+    (void)state;
+    double h = 0.25 * MM, r = 2.75 * MM, x0 = 11.1 * MM, zt = 4 * MM;
+    fm_stock *s = block(25 * MM, 20 * MM, 8 * MM, h);
+    // a slot along y through the whole block
+    fm_cyl a = vcyl(x0, -5 * MM, zt, r), b = vcyl(x0, 25 * MM, zt, r);
+    fm_stock_cut(s, &a, &b);
+    int checked = 0;
+    for (int k = 0; k < s->n[2]; k++) {
+        for (int j = 0; j < s->n[1]; j++) {
+            const fm_ray *rr = ray(s, 0, j, k);
+            const double *v = fm_ray_cv(rr);
+            if (s->c[2][k] < zt) {
+                assert_int_equal(rr->n, 1);
+                continue;
+            }
+            assert_int_equal(rr->n, 2);
+            assert_true(v[0] == 0 && v[3] == 25 * MM);
+            assert_true(fabs(v[1] - (x0 - r)) <= 1e-12);
+            assert_true(fabs(v[2] - (x0 + r)) <= 1e-12);
+            checked++;
+        }
+    }
+    assert_true(checked > 100);
+    fm_stock_free(s);
+}
+
+// the exact interval of every ray through tilted, moving cutters, checked
+// against the distance to the swept solid
+static void test_sweep_random(void **state)
+{
+    (void)state;
+    uint64_t seed = 12345;
+    double h = 0.5 * MM;
+    int rays = 0, hits = 0;
+    for (int trial = 0; trial < 8; trial++) {
+        fm_stock *s = block(40 * MM, 40 * MM, 40 * MM, h);
+        fm_cyl c;
+        for (int k = 0; k < 3; k++) {
+            c.tip[k] = fm_test_rand(&seed, 14 * MM, 26 * MM);
+            c.axis[k] = fm_test_rand(&seed, -1, 1);
+        }
+        if (trial % 4 == 0)
+            c.axis[0] = c.axis[1] = 0; // along z
+        if (trial % 4 == 1)
+            c.axis[2] = 0; // across z
+        double n = sqrt(c.axis[0] * c.axis[0] + c.axis[1] * c.axis[1] +
+                        c.axis[2] * c.axis[2]);
+        for (int k = 0; k < 3; k++)
+            c.axis[k] /= n;
+        c.r = fm_test_rand(&seed, 1 * MM, 5 * MM);
+        c.len = fm_test_rand(&seed, 3 * MM, 12 * MM);
+        fm_cyl e = c;
+        double D[3];
+        for (int k = 0; k < 3; k++) {
+            D[k] = trial % 3 == 2 ? 0 : fm_test_rand(&seed, -8 * MM, 8 * MM);
+            e.tip[k] += D[k];
+        }
+        fm_stock_cut(s, &c, &e);
+        for (int a = 0; a < 3; a++) {
+            const fm_family *f = &s->fam[a];
+            for (int iv = 0; iv < f->nv; iv += 4) {
+                for (int iu = 0; iu < f->nu; iu += 4) {
+                    const fm_ray *rr = ray(s, a, iu, iv);
+                    const double *v = fm_ray_cv(rr);
+                    double p[3];
+                    p[f->u] = s->c[f->u][iu];
+                    p[f->v] = s->c[f->v][iv];
+                    rays++;
+                    if (rr->n == 1) {
+                        // missed: no point along the ray is in the sweep
+                        assert_true(v[0] == 0 && v[1] == 40 * MM);
+                        for (int m = 0; m <= 40; m++) {
+                            p[a] = 40 * MM * m / 40;
+                            assert_true(sweep_dist(&c, D, p) > 0);
+                        }
+                        continue;
+                    }
+                    assert_int_equal(rr->n, 2);
+                    hits++;
+                    double s0 = v[1], s1 = v[2];
+                    p[a] = s0;
+                    assert_true(sweep_dist(&c, D, p) < 1e-12);
+                    p[a] = s1;
+                    assert_true(sweep_dist(&c, D, p) < 1e-12);
+                    p[a] = 0.5 * (s0 + s1);
+                    assert_true(sweep_dist(&c, D, p) < 1e-12);
+                    if (s1 - s0 > 0.5 * MM) {
+                        p[a] = s0 - 1e-7;
+                        assert_true(sweep_dist(&c, D, p) > 0);
+                        p[a] = s1 + 1e-7;
+                        assert_true(sweep_dist(&c, D, p) > 0);
+                    }
+                }
+            }
+        }
+        fm_stock_free(s);
+    }
+    print_message("sweep: %d rays, %d hit\n", rays, hits);
+    assert_true(hits > 300 && rays > hits);
+}
+
+/* how deep p lies inside the cylinder c (negative outside) */
+static double cyl_depth(const fm_cyl *c, const double p[3])
+{
+    double q[3], t = 0, rho2 = 0;
+    for (int k = 0; k < 3; k++) {
+        q[k] = p[k] - c->tip[k];
+        t += q[k] * c->axis[k];
+    }
+    for (int k = 0; k < 3; k++) {
+        double e = q[k] - t * c->axis[k];
+        rho2 += e * e;
+    }
+    return fmin(fmin(t, c->len - t), c->r - sqrt(rho2));
+}
+
+// a tool turning about its tip removes what the turning cylinder sweeps
+// (the cut is within 1 um; the check samples 200 angles, so outside it
+// allows the 4 um between neighbouring samples at the shank end)
+static void test_axis_change(void **state)
+{
+    (void)state;
+    double h = 0.25 * MM, th = 5 * M_PI / 180;
+    fm_stock *s = block(30 * MM, 30 * MM, 30 * MM, h);
+    fm_cyl a = {{15 * MM, 15 * MM, 8 * MM}, {0, 0, 1}, 2 * MM, 15 * MM};
+    fm_cyl b = a;
+    b.axis[0] = sin(th);
+    b.axis[2] = cos(th);
+    fm_stock_cut(s, &a, &b);
+    double zero[3] = {0, 0, 0};
+    int nin = 0, nout = 0;
+    for (int k = 0; k < s->n[2]; k += 2) {
+        for (int j = 0; j < s->n[1]; j += 2) {
+            if (fabs(s->c[1][j] - 15 * MM) > 2.5 * MM)
+                continue;
+            const fm_ray *rr = ray(s, 0, j, k);
+            const double *v = fm_ray_cv(rr);
+            double p[3] = {0, s->c[1][j], s->c[2][k]};
+            for (int m = 0; m < 100; m++) {
+                p[0] = 5 * MM + 20 * MM * (m + 0.5) / 100;
+                double dmin = INFINITY, dep = -INFINITY;
+                for (int q = 0; q <= 200; q++) {
+                    fm_cyl c = a;
+                    c.axis[0] = sin(th * q / 200);
+                    c.axis[2] = cos(th * q / 200);
+                    dmin = fmin(dmin, cyl_dist(&c, zero, 0, p));
+                    dep = fmax(dep, cyl_depth(&c, p));
+                }
+                int mat = 0;
+                for (int n = 0; n < rr->n; n++)
+                    mat |= p[0] >= v[2 * n] && p[0] <= v[2 * n + 1];
+                if (dmin > 1e-5) {
+                    if (!mat)
+                        print_error("p %g %g %g dmin %g\n", p[0], p[1], p[2],
+                                    dmin);
+                    assert_true(mat);
+                    nout++;
+                }
+                if (dep > 1.5e-6) {
+                    if (mat) {
+                        print_error("p %g %g %g dep %g:", p[0] / MM, p[1] / MM,
+                                    p[2] / MM, dep);
+                        for (int n = 0; n < 2 * rr->n; n++)
+                            print_error(" %g", v[n] / MM);
+                        print_error("\n");
+                    }
+                    assert_false(mat);
+                    nin++;
+                }
+            }
+        }
+    }
+    assert_true(nin > 500 && nout > 500);
+    fm_stock_free(s);
+}
+
+//---- queries ----
+
+// a copy is independent of its original
+static void test_copy_independent(void **state)
+{
+    (void)state;
+    fm_stock *s = block(20 * MM, 20 * MM, 10 * MM, 0.5 * MM);
+    // three parallel slots: x-rays get four intervals (heap storage)
+    for (int k = 0; k < 3; k++) {
+        fm_cyl a = vcyl((4 + 6 * k) * MM, -5 * MM, 5 * MM, 1.5 * MM);
+        fm_cyl b = vcyl((4 + 6 * k) * MM, 25 * MM, 5 * MM, 1.5 * MM);
+        fm_stock_cut(s, &a, &b);
+    }
+    assert_true(s->heap_bytes > 0);
+    double v = fm_stock_volume(s);
+    fm_stock *c = fm_stock_copy(s);
+    assert_non_null(c);
+    assert_close(fm_stock_volume(c), v, 1e-15, 0);
+    assert_int_equal(fm_stock_bytes(c), fm_stock_bytes(s));
+    fm_cyl a = vcyl(10 * MM, 10 * MM, 2 * MM, 4 * MM);
+    fm_stock_cut(c, &a, &a);
+    assert_close(fm_stock_volume(s), v, 1e-15, 0);
+    assert_true(fm_stock_volume(c) < v - 1e-8);
+    fm_stock_free(s);
+    // the copy still works alone
+    fm_stock_cut(c, &a, &a);
+    assert_true(fm_stock_ok(c));
+    fm_stock_free(c);
+}
+
+// inside and material_along on a block with a slot along y
+static void test_queries(void **state)
+{
+    (void)state;
+    double h = 0.2 * MM, r = 3 * MM, x0 = 12 * MM, zt = 5 * MM;
+    fm_stock *s = block(30 * MM, 20 * MM, 10 * MM, h);
+    fm_cyl a = vcyl(x0, -5 * MM, zt, r), b = vcyl(x0, 25 * MM, zt, r);
+    fm_stock_cut(s, &a, &b);
+    double in1[3] = {5 * MM, 10 * MM, 8 * MM}, out1[3] = {x0, 10 * MM, 7 * MM};
+    double in2[3] = {x0, 10 * MM, zt - 0.01 * h}; // just under the floor
+    double out2[3] = {x0, 10 * MM, zt + 0.01 * h};
+    double wall_in[3] = {x0 - r - 0.01 * h, 10 * MM, 8 * MM};
+    double wall_out[3] = {x0 - r + 0.01 * h, 10 * MM, 8 * MM};
+    double far[3] = {-1 * MM, 10 * MM, 5 * MM};
+    assert_true(fm_stock_inside(s, in1));
+    assert_false(fm_stock_inside(s, out1));
+    assert_true(fm_stock_inside(s, in2));
+    assert_false(fm_stock_inside(s, out2));
+    assert_true(fm_stock_inside(s, wall_in));
+    assert_false(fm_stock_inside(s, wall_out));
+    assert_false(fm_stock_inside(s, far));
+    // along x at a ray: exact
+    double px[3] = {-5 * MM, s->c[1][30], s->c[2][40]};
+    double ex[3] = {1, 0, 0};
+    assert_true(s->c[2][40] > zt);
+    assert_close(fm_stock_material_along(s, px, ex, 50 * MM),
+                 30 * MM - 2 * r, 1e-12, 0);
+    // a part of it, backwards
+    double pb[3] = {20 * MM, s->c[1][30], s->c[2][40]};
+    double mx[3] = {-1, 0, 0};
+    assert_close(fm_stock_material_along(s, pb, mx, 10 * MM),
+                 20 * MM - (x0 + r), 1e-12, 0);
+    // down through the floor at the slot centre: 5 mm, exact
+    double pz[3] = {x0, 10 * MM, 12 * MM}, mz[3] = {0, 0, -1};
+    assert_close(fm_stock_material_along(s, pz, mz, 20 * MM), zt, 1e-12, 0);
+    // a diagonal in the xz plane above the floor, across the slot: the
+    // chord through the block minus the slot, to a spacing
+    double c45 = sqrt(0.5);
+    double pd[3] = {2 * MM, 10 * MM, 5.5 * MM}, dd[3] = {c45, 0, c45};
+    // from z 5.5 to z 10 (top): x from 2 to 6.5 mm, all material (slot
+    // starts at x0 - r = 9): 4.5 mm * sqrt2
+    assert_near(fm_stock_material_along(s, pd, dd, 20 * MM),
+                 4.5 * MM * sqrt(2), 2 * h);
+    double pe[3] = {6 * MM, 10 * MM, 7 * MM}, de[3] = {1, 0, 0};
+    double de2[3] = {c45 * 1.0, c45 * 0.6, c45 * 0.8};
+    // tilted out of a family: compare with a fine march of inside()
+    double L = 20 * MM, sum = 0;
+    for (int m = 0; m < 20000; m++) {
+        double t = (m + 0.5) * L / 20000;
+        double p[3] = {pe[0] + t * de2[0], pe[1] + t * de2[1],
+                       pe[2] + t * de2[2]};
+        sum += fm_stock_inside(s, p) ? L / 20000 : 0;
+    }
+    assert_near(fm_stock_material_along(s, pe, de2, L), sum, 2 * h);
+    assert_close(fm_stock_material_along(s, pe, de, L),
+                 (x0 - r - 6 * MM) + (26 * MM - x0 - r), 1e-12, 0);
+    assert_true(fm_stock_material_along(s, pe, de, 0) == 0);
+    fm_stock_free(s);
+}
+
+//---- comparison ----
+
+// a slot offset by delta in +x: +delta (left) on the +x-facing wall and
+// -delta (overcut) on the -x-facing wall; a deeper floor: -dz on +z
+static void test_compare_offset(void **state)
+{
+    (void)state;
+    double h = 0.25 * MM, r = 3 * MM, x0 = 12 * MM, zt = 5 * MM;
+    // delta moves the walls across the y-rays at x = 9.125 and 15.125 mm
+    double delta = 0.15 * MM, dz = 0.02 * MM;
+    fm_stock *ideal = block(30 * MM, 20 * MM, 10 * MM, h);
+    fm_stock *act = fm_stock_copy(ideal);
+    fm_cyl a = vcyl(x0, -5 * MM, zt, r), b = vcyl(x0, 25 * MM, zt, r);
+    fm_stock_cut(ideal, &a, &b);
+    a.tip[0] += delta, b.tip[0] += delta;
+    a.tip[2] -= dz, b.tip[2] -= dz;
+    fm_stock_cut(act, &a, &b);
+    const char *dir = fm_test_tmpdir();
+    char path[512];
+    snprintf(path, sizeof path, "%s/dev.csv", dir);
+    FILE *f = fopen(path, "w+");
+    assert_non_null(f);
+    fm_stock_diff d;
+    fm_error err = {0};
+    assert_int_equal(fm_stock_compare(act, ideal, &d, f, &err), 0);
+    assert_near(d.face[1].max_abs, delta, 1e-9); // +x wall
+    assert_near(d.face[0].max_abs, delta, 1e-9); // -x wall
+    assert_true(d.face[1].mean > 0 && d.face[0].mean < 0);
+    assert_true(d.face[5].mean < 0); // the floor, and a wall moved out
+    assert_true(d.face[4].max_abs == 0); // the bottom of the block
+    assert_int_equal(d.topo[0], 0);
+    assert_int_equal(d.topo[2], 0);
+    // every x-row above the floor deviates by exactly delta on both walls
+    rewind(f);
+    char line[256];
+    int np = 0, nm = 0, nz = 0, nfloor = 0;
+    double sx = 0;
+    while (fgets(line, sizeof line, f)) {
+        char ax;
+        int i, j;
+        double si, sa, dv;
+        assert_int_equal(sscanf(line, "%c,%d,%d,%lg,%lg,%lg", &ax, &i, &j,
+                                &si, &sa, &dv), 6);
+        if (ax == 'z' && si > 1 * MM && si < 10 * MM && sa < 10 * MM) {
+            assert_near(dv, -dz, 1e-12); // floor too deep: overcut
+            nfloor++;
+        }
+        if (ax != 'x')
+            continue;
+        sx += fabs(dv);
+        if (fabs(dv) < 1e-15) {
+            nz++;
+        } else if (dv > 0) {
+            assert_near(dv, delta, 1e-9);
+            assert_near(si, x0 - r, 1e-12);
+            np++;
+        } else {
+            assert_near(dv, -delta, 1e-9);
+            assert_near(si, x0 + r, 1e-12);
+            nm++;
+        }
+    }
+    fclose(f);
+    int rows = 0;
+    for (int k = 0; k < ideal->n[2]; k++)
+        rows += ideal->c[2][k] > zt - dz;
+    rows *= ideal->n[1];
+    assert_int_equal(np, rows);
+    assert_int_equal(nm, rows);
+    assert_true(nz > 0 && nfloor > 100);
+    assert_close(d.sum_abs[0], sx, 1e-12, 0);
+    assert_close(d.sum_abs[0], 2 * rows * delta, 1e-9, 0);
+    // y-rays through the slot are gone in one and whole in the other:
+    // counted, and weighed by their whole length
+    assert_int_equal(d.topo[1], 2 * rows / ideal->n[1]);
+    assert_close(d.sum_abs[1], 2 * rows / ideal->n[1] * 20 * MM, 1e-12, 0);
+    // a different grid is an error
+    fm_stock *other = block(30 * MM, 20 * MM, 10 * MM, 2 * h);
+    assert_int_equal(fm_stock_compare(act, other, &d, NULL, &err), -1);
+    assert_int_equal(err.code, FM_BADINPUT);
+    fm_stock_free(other);
+    fm_stock_free(ideal);
+    fm_stock_free(act);
+}
+
+//---- STL ----
+
+typedef struct edge {
+    float a[3], b[3];
+} edge;
+
+static int cmp_edge(const void *p, const void *q)
+{
+    return memcmp(p, q, sizeof(edge));
+}
+
+static uint32_t get_u32(const unsigned char *b)
+{
+    return b[0] | b[1] << 8 | b[2] << 16 | (uint32_t)b[3] << 24;
+}
+
+static float get_f32(const unsigned char *b)
+{
+    uint32_t u = get_u32(b);
+    float x;
+    memcpy(&x, &u, 4);
+    return x;
+}
+
+/* parse a binary STL back: closed (every directed edge matched by its
+ * reverse exactly once) and its enclosed volume */
+static double stl_check(FILE *f, unsigned long *ntri)
+{
+    rewind(f);
+    unsigned char head[84];
+    assert_int_equal(fread(head, 1, 84, f), 84);
+    uint32_t n = get_u32(head + 80);
+    *ntri = n;
+    assert_true(n > 0);
+    edge *e = malloc(sizeof(edge) * 3 * (size_t)n);
+    assert_non_null(e);
+    double vol = 0;
+    for (uint32_t t = 0; t < n; t++) {
+        unsigned char b[50];
+        assert_int_equal(fread(b, 1, 50, f), 50);
+        float v[3][3];
+        for (int k = 0; k < 3; k++)
+            for (int c = 0; c < 3; c++)
+                v[k][c] = get_f32(b + 12 + 12 * k + 4 * c);
+        double x[3][3];
+        for (int k = 0; k < 3; k++)
+            for (int c = 0; c < 3; c++)
+                x[k][c] = v[k][c];
+        vol += (x[0][0] * (x[1][1] * x[2][2] - x[1][2] * x[2][1]) -
+                x[0][1] * (x[1][0] * x[2][2] - x[1][2] * x[2][0]) +
+                x[0][2] * (x[1][0] * x[2][1] - x[1][1] * x[2][0])) / 6;
+        for (int k = 0; k < 3; k++) {
+            memcpy(e[3 * t + k].a, v[k], sizeof v[k]);
+            memcpy(e[3 * t + k].b, v[(k + 1) % 3], sizeof v[k]);
+        }
+    }
+    assert_int_equal(fgetc(f), EOF);
+    // every directed edge a->b appears once, and b->a once
+    size_t ne = 3 * (size_t)n;
+    qsort(e, ne, sizeof(edge), cmp_edge);
+    for (size_t k = 0; k + 1 < ne; k++)
+        assert_true(cmp_edge(&e[k], &e[k + 1]) != 0);
+    for (size_t k = 0; k < ne; k++) {
+        edge r;
+        memcpy(r.a, e[k].b, sizeof r.a);
+        memcpy(r.b, e[k].a, sizeof r.b);
+        assert_non_null(bsearch(&r, e, ne, sizeof(edge), cmp_edge));
+    }
+    free(e);
+    return vol;
+}
+
+// the STL of a machined block is closed and holds the dexel volume
+static void test_stl(void **state)
+{
+    (void)state;
+    double h = 0.5 * MM, X = 20 * MM, Y = 15 * MM, Z = 8 * MM;
+    fm_stock *s = block(X, Y, Z, h);
+    FILE *f = tmpfile();
+    assert_non_null(f);
+    fm_error err = {0};
+    unsigned long nt;
+    assert_int_equal(fm_stock_write_stl(s, f, &err), 0);
+    double v = stl_check(f, &nt);
+    // Surface Nets bevels the 12 edges of the block by about a spacing
+    double edges = 4 * (X + Y + Z);
+    assert_near(v, fm_stock_volume(s), edges * h * h);
+    fclose(f);
+    // a slot, a pocket and a tilted plunge
+    fm_cyl a = vcyl(4 * MM, -2 * MM, 5 * MM, 2 * MM);
+    fm_cyl b = vcyl(8 * MM, 18 * MM, 4 * MM, 2 * MM);
+    fm_stock_cut(s, &a, &b);
+    fm_cyl c = {{15 * MM, 7 * MM, 3 * MM}, {0.3, 0.2, 0.9}, 2.5 * MM, 20 * MM};
+    fm_cyl d = c;
+    d.tip[1] += 3 * MM;
+    fm_stock_cut(s, &c, &d);
+    f = tmpfile();
+    assert_int_equal(fm_stock_write_stl(s, f, &err), 0);
+    v = stl_check(f, &nt);
+    assert_true(nt > 1000);
+    double outline = edges + 2 * (2 * M_PI * 2 * MM + 2 * 20 * MM) +
+                     2 * (2 * M_PI * 2.5 * MM + 6 * MM);
+    assert_near(v, fm_stock_volume(s), outline * h * h);
+    fclose(f);
+    fm_stock_free(s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_block_volume),
+        cmocka_unit_test(test_bad_sizes),
+        cmocka_unit_test(test_slot_volume),
+        cmocka_unit_test(test_steps_equal_one),
+        cmocka_unit_test(test_floor_exact),
+        cmocka_unit_test(test_wall_exact),
+        cmocka_unit_test(test_sweep_random),
+        cmocka_unit_test(test_axis_change),
+        cmocka_unit_test(test_copy_independent),
+        cmocka_unit_test(test_queries),
+        cmocka_unit_test(test_compare_offset),
+        cmocka_unit_test(test_stl),
+    };
+    // FM_TEST_FILTER=test_stl runs one test (cmocka wildcards)
+    if (getenv("FM_TEST_FILTER"))
+        cmocka_set_test_filter(getenv("FM_TEST_FILTER"));
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
