@@ -14,13 +14,13 @@
  * bodies with mass: 3; work array: 0 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass            16     33      1      20      28     0     6     0
- * h                4     29      1      24      38     0     6     0
+ * mass            16     32      1      18      24     0     6     0
+ * h                4     17      1      10      19     0     4     0
  * F_gravity        4      4      1       0       0     0     0     0
  * F_spring         4      4      1       2       6     0     0     0
  * tcp_pose        12     29      1      11      18     0     8     0
  * J_tcp           24     42      1      12      22     0     8     0
- * Jdqd_tcp         6     25      1      21      28     0     8     0
+ * Jdqd_tcp         6     27      1      14      25     0     8     0
  * com              9     25      1      14      28     0     8     0
  */
 
@@ -44,7 +44,7 @@
 //---- mass ----
 
 /* mass: M(q), ndof x ndof, row-major, symmetric.
- * 16 entries, 33 statements in 1 chunk; 20 add, 28 mul, 0 div, 6 trig, 0 other */
+ * 16 entries, 32 statements in 1 chunk; 18 add, 24 mul, 0 div, 6 trig, 0 other */
 void planar2r_flex_mass(
     const double *restrict q, const double *restrict qd,
     const double *restrict p, double *restrict out, double *restrict w)
@@ -52,80 +52,67 @@ void planar2r_flex_mass(
     (void)qd;
     (void)p;
     (void)w;
-    const double R2_11 = cos(q[1]);
-    const double R2_21 = sin(q[1]);
+    const double C1 = cos(q[1]);
+    const double S1 = sin(q[1]);
     const double S2 = sin(q[2]);
     const double C2 = cos(q[2]);
-    const double R3_21 = R2_11*S2 + R2_21*C2;
+    const double R2_21 = C1*S2 + S1*C2;
     const double S3 = sin(q[3]);
-    const double R3_11 = R2_11*C2 - R2_21*S2;
     const double C3 = cos(q[3]);
-    const double t1 = R2_11 + 0.5333333333333333*(R3_11*C3 - R3_21*S3);
-    const double t2 = R2_21 + 0.5333333333333333*(R3_11*S3 + R3_21*C3);
+    const double R2_11 = C1*C2 - S1*S2;
+    const double t1 = C1 + 0.5333333333333333*(R2_11*C3 - R2_21*S3);
+    const double t2 = S1 + 0.5333333333333333*(R2_11*S3 + R2_21*C3);
     const double t3 = 90*(t1*t1) + 90*(t2*t2);
-    const double t4 = 25*(R2_11*R2_11) + 25*(R2_21*R2_21) + t3;
-    out[0] = 19.833333333333343 + t4;
-    const double Ic2_zz = 14.833333333333343 + t4;
-    out[1] = Ic2_zz;
-    const double t5 = t3 - (90*(R2_21*t2) + 90*(R2_11*t1));
-    const double F3_3 = 6.437500000000007 + t5;
-    out[2] = F3_3;
-    out[3] = F3_3;
-    out[4] = Ic2_zz;
-    out[5] = Ic2_zz;
-    out[6] = F3_3;
-    out[7] = F3_3;
-    out[8] = F3_3;
-    out[9] = F3_3;
-    const double t6 = t5 + (R2_21*(90*R2_21 - 90*t2) - R2_11*(90*t1 - 90*R2_11));
-    out[10] = 8.437500000000007 + t6;
-    const double t7 = 6.437500000000007 + t6;
-    out[11] = t7;
-    out[12] = F3_3;
-    out[13] = F3_3;
-    out[14] = t7;
-    out[15] = t7;
+    out[0] = 44.83333333333334 + t3;
+    const double Ic1_zz = 39.83333333333334 + t3;
+    out[1] = Ic1_zz;
+    const double t4 = t3 - (90*(S1*t2) + 90*(C1*t1));
+    const double F2_3 = 6.437500000000007 + t4;
+    out[2] = F2_3;
+    out[3] = F2_3;
+    out[4] = Ic1_zz;
+    out[5] = Ic1_zz;
+    out[6] = F2_3;
+    out[7] = F2_3;
+    out[8] = F2_3;
+    out[9] = F2_3;
+    const double t5 = t4 + (S1*(90*S1 - 90*t2) - C1*(90*t1 - 90*C1));
+    out[10] = 8.437500000000007 + t5;
+    const double t6 = 6.437500000000007 + t5;
+    out[11] = t6;
+    out[12] = F2_3;
+    out[13] = F2_3;
+    out[14] = t6;
+    out[15] = t6;
 }
 
 //---- h ----
 
 /* h: h(q,qd): Coriolis, centrifugal and gyroscopic terms.
- * 4 entries, 29 statements in 1 chunk; 24 add, 38 mul, 0 div, 6 trig, 0 other */
+ * 4 entries, 17 statements in 1 chunk; 10 add, 19 mul, 0 div, 4 trig, 0 other */
 void planar2r_flex_h(
     const double *restrict q, const double *restrict qd,
     const double *restrict p, double *restrict out, double *restrict w)
 {
     (void)p;
     (void)w;
-    const double R2_11 = cos(q[1]);
-    const double S2 = sin(q[2]);
-    const double R2_21 = sin(q[1]);
-    const double C2 = cos(q[2]);
-    const double R3_21 = R2_11*S2 + R2_21*C2;
-    const double S3 = sin(q[3]);
-    const double R3_11 = R2_11*C2 - R2_21*S2;
     const double C3 = cos(q[3]);
-    const double t1 = R2_11 + 0.5333333333333333*(R3_11*C3 - R3_21*S3);
-    const double om2_z = qd[0] + qd[1];
-    const double vo3_x = R2_21*qd[2];
-    const double om3_z = om2_z + qd[2];
-    const double t2 = R2_21*qd[3];
-    const double ao4_y = om2_z*vo3_x + (om3_z*t2 - vo3_x*qd[3]);
-    const double t3 = R2_21 + 0.5333333333333333*(R3_11*S3 + R3_21*C3);
-    const double t4 = R2_11*qd[2];
-    const double t5 = R2_11*qd[3];
-    const double ao4_x = om2_z*t4 + (om3_z*t5 - t4*qd[3]);
-    const double t6 = t4 + t5;
-    const double vo4_x = vo3_x + t2;
-    const double om4_z = om3_z + qd[3];
-    const double t7 = 90*vo4_x - 90*(t3*om4_z);
-    const double t8 = 90*(t1*om4_z) - 90*t6;
-    const double fc4_3 = 90*(t1*ao4_y) - 90*(t3*ao4_x) + (t6*t7 + vo4_x*t8);
-    out[0] = fc4_3;
-    out[1] = fc4_3;
-    const double t9 = fc4_3 + (R2_21*(90*ao4_x - om4_z*t8) - R2_11*(90*ao4_y + om4_z*t7));
-    out[2] = t9;
-    out[3] = t9;
+    const double S3 = sin(q[3]);
+    const double S2 = sin(q[2]);
+    const double C2 = cos(q[2]);
+    const double wL1_z = qd[0] + qd[1];
+    const double t1 = wL1_z*wL1_z;
+    const double aL2_y = S2*t1;
+    const double t2 = C2*t1;
+    const double aL3_y = C3*aL2_y + S3*t2;
+    const double fL3_3 = 48*aL3_y;
+    const double wL3_z = wL1_z + qd[2] + qd[3];
+    const double fL3_4 = 90*(S3*aL2_y - C3*t2) - 48*(wL3_z*wL3_z);
+    const double fL1_3 = fL3_3 + (C2*(90*(C3*aL3_y) + S3*fL3_4) + S2*(C3*fL3_4 - 90*(S3*aL3_y)));
+    out[0] = fL1_3;
+    out[1] = fL1_3;
+    out[2] = fL3_3;
+    out[3] = fL3_3;
 }
 
 //---- F_gravity ----
@@ -172,27 +159,27 @@ void planar2r_flex_tcp_pose(
     (void)qd;
     (void)p;
     (void)w;
-    const double Rw1_21 = sin(q[0]);
-    const double R2_21 = sin(q[1]);
+    const double S0 = sin(q[0]);
+    const double C0 = cos(q[0]);
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
     const double S2 = sin(q[2]);
-    const double R2_11 = cos(q[1]);
     const double C2 = cos(q[2]);
-    const double R3_11 = R2_11*C2 - R2_21*S2;
+    const double R2_11 = C1*C2 - S1*S2;
     const double S3 = sin(q[3]);
-    const double R3_21 = R2_11*S2 + R2_21*C2;
     const double C3 = cos(q[3]);
-    const double R4_21 = R3_11*S3 + R3_21*C3;
-    const double ptcp0_y = R2_21 + 0.8*R4_21;
-    const double Rw1_11 = cos(q[0]);
-    const double R4_11 = R3_11*C3 - R3_21*S3;
-    const double ptcp0_x = R2_11 + 0.8*R4_11;
-    out[0] = Rw1_11*ptcp0_x - Rw1_21*ptcp0_y;
-    out[1] = Rw1_11*ptcp0_y + Rw1_21*ptcp0_x;
+    const double R2_21 = C1*S2 + S1*C2;
+    const double R3_21 = R2_11*S3 + R2_21*C3;
+    const double ptcp0_y = S1 + 0.8*R3_21;
+    const double R3_11 = R2_11*C3 - R2_21*S3;
+    const double ptcp0_x = C1 + 0.8*R3_11;
+    out[0] = C0*ptcp0_x - S0*ptcp0_y;
+    out[1] = C0*ptcp0_y + S0*ptcp0_x;
     out[2] = 0;
-    const double t1 = Rw1_21*R4_21;
-    const double t2 = Rw1_11*R4_11;
+    const double t1 = S0*R3_21;
+    const double t2 = C0*R3_11;
     out[3] = t2 - t1;
-    const double t3 = Rw1_11*R4_21 + Rw1_21*R4_11;
+    const double t3 = C0*R3_21 + S0*R3_11;
     out[4] = t3;
     out[5] = 0;
     out[6] = t3;
@@ -214,30 +201,30 @@ void planar2r_flex_J_tcp(
     (void)qd;
     (void)p;
     (void)w;
-    const double Rw1_11 = cos(q[0]);
-    const double R2_21 = sin(q[1]);
+    const double C0 = cos(q[0]);
+    const double S0 = sin(q[0]);
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
     const double S2 = sin(q[2]);
-    const double R2_11 = cos(q[1]);
     const double C2 = cos(q[2]);
-    const double R3_11 = R2_11*C2 - R2_21*S2;
+    const double R2_11 = C1*C2 - S1*S2;
     const double S3 = sin(q[3]);
-    const double R3_21 = R2_11*S2 + R2_21*C2;
     const double C3 = cos(q[3]);
-    const double ptcp0_y = R2_21 + 0.8*(R3_11*S3 + R3_21*C3);
-    const double Rw1_21 = sin(q[0]);
-    const double ptcp0_x = R2_11 + 0.8*(R3_11*C3 - R3_21*S3);
-    const double t1 = Rw1_11*ptcp0_y + Rw1_21*ptcp0_x;
+    const double R2_21 = C1*S2 + S1*C2;
+    const double ptcp0_y = S1 + 0.8*(R2_11*S3 + R2_21*C3);
+    const double ptcp0_x = C1 + 0.8*(R2_11*C3 - R2_21*S3);
+    const double t1 = C0*ptcp0_y + S0*ptcp0_x;
     out[0] = -t1;
     out[1] = -t1;
-    const double t2 = ptcp0_x - R2_11;
-    const double t3 = ptcp0_y - R2_21;
-    const double t4 = Rw1_21*t2 + Rw1_11*t3;
+    const double t2 = ptcp0_x - C1;
+    const double t3 = ptcp0_y - S1;
+    const double t4 = S0*t2 + C0*t3;
     out[2] = -t4;
     out[3] = -t4;
-    const double t5 = Rw1_11*ptcp0_x - Rw1_21*ptcp0_y;
+    const double t5 = C0*ptcp0_x - S0*ptcp0_y;
     out[4] = t5;
     out[5] = t5;
-    const double t6 = Rw1_11*t2 - Rw1_21*t3;
+    const double t6 = C0*t2 - S0*t3;
     out[6] = t6;
     out[7] = t6;
     out[8] = 0;
@@ -261,34 +248,36 @@ void planar2r_flex_J_tcp(
 //---- Jdqd_tcp ----
 
 /* Jdqd_tcp: Jdot(q,qd) qd at the TCP.
- * 6 entries, 25 statements in 1 chunk; 21 add, 28 mul, 0 div, 8 trig, 0 other */
+ * 6 entries, 27 statements in 1 chunk; 14 add, 25 mul, 0 div, 8 trig, 0 other */
 void planar2r_flex_Jdqd_tcp(
     const double *restrict q, const double *restrict qd,
     const double *restrict p, double *restrict out, double *restrict w)
 {
     (void)p;
     (void)w;
-    const double Rw1_21 = sin(q[0]);
-    const double om2_z = qd[0] + qd[1];
-    const double R2_21 = sin(q[1]);
-    const double vo3_x = R2_21*qd[2];
-    const double om3_z = om2_z + qd[2];
-    const double t1 = R2_21*qd[3];
-    const double om4_z = om3_z + qd[3];
+    const double S0 = sin(q[0]);
+    const double C0 = cos(q[0]);
+    const double C1 = cos(q[1]);
+    const double S1 = sin(q[1]);
     const double S2 = sin(q[2]);
-    const double R2_11 = cos(q[1]);
     const double C2 = cos(q[2]);
-    const double R3_11 = R2_11*C2 - R2_21*S2;
+    const double R2_21 = C1*S2 + S1*C2;
     const double S3 = sin(q[3]);
-    const double R3_21 = R2_11*S2 + R2_21*C2;
     const double C3 = cos(q[3]);
-    const double t2 = om2_z*vo3_x + (om3_z*t1 - vo3_x*qd[3]) + om4_z*(vo3_x + t1 - om4_z*(R2_21 + 0.8*(R3_11*S3 + R3_21*C3)));
-    const double Rw1_11 = cos(q[0]);
-    const double t3 = R2_11*qd[2];
-    const double t4 = R2_11*qd[3];
-    const double t5 = om2_z*t3 + (om3_z*t4 - t3*qd[3]) - om4_z*(om4_z*(R2_11 + 0.8*(R3_11*C3 - R3_21*S3)) - (t3 + t4));
-    out[0] = Rw1_11*t5 - Rw1_21*t2;
-    out[1] = Rw1_11*t2 + Rw1_21*t5;
+    const double R2_11 = C1*C2 - S1*S2;
+    const double R3_11 = R2_11*C3 - R2_21*S3;
+    const double wL1_z = qd[0] + qd[1];
+    const double t1 = wL1_z*wL1_z;
+    const double aL2_y = S2*t1;
+    const double t2 = C2*t1;
+    const double aL3_y = C3*aL2_y + S3*t2;
+    const double R3_21 = R2_11*S3 + R2_21*C3;
+    const double wL3_z = wL1_z + qd[2] + qd[3];
+    const double t3 = S3*aL2_y - C3*t2 - 0.8*(wL3_z*wL3_z);
+    const double t4 = R3_11*aL3_y + R3_21*t3;
+    const double t5 = R3_11*t3 - R3_21*aL3_y;
+    out[0] = C0*t5 - S0*t4;
+    out[1] = C0*t4 + S0*t5;
     out[2] = 0;
     out[3] = 0;
     out[4] = 0;
@@ -306,30 +295,30 @@ void planar2r_flex_com(
     (void)qd;
     (void)p;
     (void)w;
-    const double Rw1_21 = sin(q[0]);
-    const double R2_21 = sin(q[1]);
-    const double Rw1_11 = cos(q[0]);
-    const double R2_11 = cos(q[1]);
-    out[0] = 0.5*(Rw1_11*R2_11) - 0.5*(Rw1_21*R2_21);
-    out[1] = 0.5*(Rw1_11*R2_21) + 0.5*(Rw1_21*R2_11);
+    const double S0 = sin(q[0]);
+    const double C0 = cos(q[0]);
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
+    out[0] = 0.5*(C0*C1) - 0.5*(S0*S1);
+    out[1] = 0.5*(C0*S1) + 0.5*(S0*C1);
     out[2] = 0;
     const double S2 = sin(q[2]);
     const double C2 = cos(q[2]);
-    const double R3_11 = R2_11*C2 - R2_21*S2;
+    const double R2_11 = C1*C2 - S1*S2;
     const double S3 = sin(q[3]);
-    const double R3_21 = R2_11*S2 + R2_21*C2;
     const double C3 = cos(q[3]);
-    const double R4_21 = R3_11*S3 + R3_21*C3;
-    const double t1 = R2_21 + 0.4*R4_21;
-    const double R4_11 = R3_11*C3 - R3_21*S3;
-    const double t2 = R2_11 + 0.4*R4_11;
-    out[3] = Rw1_11*t2 - Rw1_21*t1;
-    out[4] = Rw1_11*t1 + Rw1_21*t2;
+    const double R2_21 = C1*S2 + S1*C2;
+    const double R3_21 = R2_11*S3 + R2_21*C3;
+    const double t1 = S1 + 0.4*R3_21;
+    const double R3_11 = R2_11*C3 - R2_21*S3;
+    const double t2 = C1 + 0.4*R3_11;
+    out[3] = C0*t2 - S0*t1;
+    out[4] = C0*t1 + S0*t2;
     out[5] = 0;
-    const double ptcp0_y = R2_21 + 0.8*R4_21;
-    const double ptcp0_x = R2_11 + 0.8*R4_11;
-    out[6] = Rw1_11*ptcp0_x - Rw1_21*ptcp0_y;
-    out[7] = Rw1_11*ptcp0_y + Rw1_21*ptcp0_x;
+    const double ptcp0_y = S1 + 0.8*R3_21;
+    const double ptcp0_x = C1 + 0.8*R3_11;
+    out[6] = C0*ptcp0_x - S0*ptcp0_y;
+    out[7] = C0*ptcp0_y + S0*ptcp0_x;
     out[8] = 0;
 }
 

@@ -14,13 +14,13 @@
  * bodies with mass: 3; work array: 0 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass            16     33      1      20      28     0     6     0
- * h                4     29      1      24      38     0     6     0
+ * mass            16     32      1      18      24     0     6     0
+ * h                4     17      1      10      19     0     4     0
  * F_gravity        4      4      1       0       0     0     0     0
  * F_spring         4      4      1       2       6     0     0     0
  * tcp_pose        12     29      1      11      18     0     8     0
  * J_tcp           24     42      1      12      22     0     8     0
- * Jdqd_tcp         6     25      1      21      28     0     8     0
+ * Jdqd_tcp         6     27      1      14      25     0     8     0
  * com              9     25      1      14      28     0     8     0
  */
 #ifndef PLANAR2R_FLEX_H

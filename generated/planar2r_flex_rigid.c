@@ -13,12 +13,12 @@
  *
  * function   entries  stmts chunks     add     mul   div  trig other
  * mass             4     10      1       8       6     0     2     0
- * h                2      6      1       3       9     0     1     0
+ * h                2      8      1       4      10     0     2     0
  * F_gravity        2      2      1       0       0     0     0     0
  * F_spring         2      2      1       0       0     0     0     0
  * tcp_pose        12     21      1       6       9     0     4     0
  * J_tcp           12     19      1       5      13     0     4     0
- * Jdqd_tcp         6     11      1       6      12     0     4     0
+ * Jdqd_tcp         6     16      1       6      14     0     4     0
  * com              9     17      1       6      14     0     4     0
  */
 
@@ -51,33 +51,35 @@ void planar2r_flex_rigid_mass(
     (void)p;
     (void)w;
     const double t1 = 1 + 0.5333333333333333*cos(q[1]);
-    const double R2_21 = sin(q[1]);
-    const double t2 = 90*(t1*t1) + 25.6*(R2_21*R2_21);
+    const double S1 = sin(q[1]);
+    const double t2 = 90*(t1*t1) + 25.6*(S1*S1);
     out[0] = 44.83333333333334 + t2;
-    const double Ic2_hx = 90*t1;
-    const double t3 = t2 - Ic2_hx;
-    const double F2_3 = 6.437500000000007 + t3;
-    out[1] = F2_3;
-    out[2] = F2_3;
-    out[3] = 8.437500000000007 + (t3 - (Ic2_hx - 90));
+    const double Ic1_hx = 90*t1;
+    const double t3 = t2 - Ic1_hx;
+    const double F1_3 = 6.437500000000007 + t3;
+    out[1] = F1_3;
+    out[2] = F1_3;
+    out[3] = 8.437500000000007 + (t3 - (Ic1_hx - 90));
 }
 
 //---- h ----
 
 /* h: h(q,qd): Coriolis, centrifugal and gyroscopic terms.
- * 2 entries, 6 statements in 1 chunk; 3 add, 9 mul, 0 div, 1 trig, 0 other */
+ * 2 entries, 8 statements in 1 chunk; 4 add, 10 mul, 0 div, 2 trig, 0 other */
 void planar2r_flex_rigid_h(
     const double *restrict q, const double *restrict qd,
     const double *restrict p, double *restrict out, double *restrict w)
 {
     (void)p;
     (void)w;
-    const double R2_21 = sin(q[1]);
-    const double om2_z = qd[0] + qd[1];
-    const double t1 = R2_21*om2_z;
-    const double t2 = 48*(R2_21*(qd[0]*qd[1])) + 48*(qd[1]*t1);
-    out[0] = -t2;
-    out[1] = 48*(om2_z*t1) - t2;
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
+    const double t1 = qd[0]*qd[0];
+    const double aL1_y = S1*t1;
+    const double fL1_3 = 48*aL1_y;
+    const double wL1_z = qd[0] + qd[1];
+    out[0] = fL1_3 + (90*(C1*aL1_y) - S1*(90*(C1*t1) + 48*(wL1_z*wL1_z)));
+    out[1] = fL1_3;
 }
 
 //---- F_gravity ----
@@ -123,19 +125,19 @@ void planar2r_flex_rigid_tcp_pose(
     (void)qd;
     (void)p;
     (void)w;
-    const double Rw1_21 = sin(q[0]);
-    const double R2_21 = sin(q[1]);
-    const double t1 = Rw1_21*R2_21;
-    const double Rw1_11 = cos(q[0]);
-    const double R2_11 = cos(q[1]);
-    const double ptcp0_x = 1 + 0.8*R2_11;
-    out[0] = Rw1_11*ptcp0_x - 0.8*t1;
-    const double t2 = Rw1_11*R2_21;
-    out[1] = 0.8*t2 + Rw1_21*ptcp0_x;
+    const double S0 = sin(q[0]);
+    const double C0 = cos(q[0]);
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
+    const double t1 = S0*S1;
+    const double ptcp0_x = 1 + 0.8*C1;
+    out[0] = C0*ptcp0_x - 0.8*t1;
+    const double t2 = C0*S1;
+    out[1] = 0.8*t2 + S0*ptcp0_x;
     out[2] = 0;
-    const double t3 = Rw1_11*R2_11;
+    const double t3 = C0*C1;
     out[3] = t3 - t1;
-    const double t4 = t2 + Rw1_21*R2_11;
+    const double t4 = t2 + S0*C1;
     out[4] = t4;
     out[5] = 0;
     out[6] = t4;
@@ -157,17 +159,17 @@ void planar2r_flex_rigid_J_tcp(
     (void)qd;
     (void)p;
     (void)w;
-    const double Rw1_11 = cos(q[0]);
-    const double R2_21 = sin(q[1]);
-    const double t1 = 0.8*(Rw1_11*R2_21);
-    const double Rw1_21 = sin(q[0]);
-    const double R2_11 = cos(q[1]);
-    const double ptcp0_x = 1 + 0.8*R2_11;
-    out[0] = -(t1 + Rw1_21*ptcp0_x);
-    out[1] = -(t1 + 0.8*(Rw1_21*R2_11));
-    const double t2 = 0.8*(Rw1_21*R2_21);
-    out[2] = Rw1_11*ptcp0_x - t2;
-    out[3] = 0.8*(Rw1_11*R2_11) - t2;
+    const double C0 = cos(q[0]);
+    const double S0 = sin(q[0]);
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
+    const double t1 = 0.8*(C0*S1);
+    const double ptcp0_x = 1 + 0.8*C1;
+    out[0] = -(t1 + S0*ptcp0_x);
+    out[1] = -(t1 + 0.8*(S0*C1));
+    const double t2 = 0.8*(S0*S1);
+    out[2] = C0*ptcp0_x - t2;
+    out[3] = 0.8*(C0*C1) - t2;
     out[4] = 0;
     out[5] = 0;
     out[6] = 0;
@@ -181,20 +183,25 @@ void planar2r_flex_rigid_J_tcp(
 //---- Jdqd_tcp ----
 
 /* Jdqd_tcp: Jdot(q,qd) qd at the TCP.
- * 6 entries, 11 statements in 1 chunk; 6 add, 12 mul, 0 div, 4 trig, 0 other */
+ * 6 entries, 16 statements in 1 chunk; 6 add, 14 mul, 0 div, 4 trig, 0 other */
 void planar2r_flex_rigid_Jdqd_tcp(
     const double *restrict q, const double *restrict qd,
     const double *restrict p, double *restrict out, double *restrict w)
 {
     (void)p;
     (void)w;
-    const double Rw1_21 = sin(q[0]);
-    const double om2_z = qd[0] + qd[1];
-    const double t1 = om2_z*(sin(q[1])*om2_z);
-    const double Rw1_11 = cos(q[0]);
-    const double t2 = qd[0]*qd[1] - om2_z*(om2_z*(1 + 0.8*cos(q[1])) - qd[1]);
-    out[0] = 0.8*(Rw1_21*t1) + Rw1_11*t2;
-    out[1] = Rw1_21*t2 - 0.8*(Rw1_11*t1);
+    const double S0 = sin(q[0]);
+    const double C0 = cos(q[0]);
+    const double C1 = cos(q[1]);
+    const double S1 = sin(q[1]);
+    const double t1 = qd[0]*qd[0];
+    const double aL1_y = S1*t1;
+    const double wL1_z = qd[0] + qd[1];
+    const double t2 = C1*t1 + 0.8*(wL1_z*wL1_z);
+    const double t3 = C1*aL1_y - S1*t2;
+    const double t4 = S1*aL1_y + C1*t2;
+    out[0] = -(S0*t3 + C0*t4);
+    out[1] = C0*t3 - S0*t4;
     out[2] = 0;
     out[3] = 0;
     out[4] = 0;
@@ -212,22 +219,22 @@ void planar2r_flex_rigid_com(
     (void)qd;
     (void)p;
     (void)w;
-    const double Rw1_11 = cos(q[0]);
-    out[0] = 0.5*Rw1_11;
-    const double Rw1_21 = sin(q[0]);
-    out[1] = 0.5*Rw1_21;
+    const double C0 = cos(q[0]);
+    const double S0 = sin(q[0]);
+    out[0] = 0.5*C0;
+    out[1] = 0.5*S0;
     out[2] = 0;
-    const double R2_21 = sin(q[1]);
-    const double t1 = Rw1_21*R2_21;
-    const double R2_11 = cos(q[1]);
-    const double t2 = 1 + 0.4*R2_11;
-    out[3] = Rw1_11*t2 - 0.4*t1;
-    const double t3 = Rw1_11*R2_21;
-    out[4] = 0.4*t3 + Rw1_21*t2;
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
+    const double t1 = S0*S1;
+    const double t2 = 1 + 0.4*C1;
+    out[3] = C0*t2 - 0.4*t1;
+    const double t3 = C0*S1;
+    out[4] = 0.4*t3 + S0*t2;
     out[5] = 0;
-    const double ptcp0_x = 1 + 0.8*R2_11;
-    out[6] = Rw1_11*ptcp0_x - 0.8*t1;
-    out[7] = 0.8*t3 + Rw1_21*ptcp0_x;
+    const double ptcp0_x = 1 + 0.8*C1;
+    out[6] = C0*ptcp0_x - 0.8*t1;
+    out[7] = 0.8*t3 + S0*ptcp0_x;
     out[8] = 0;
 }
 

@@ -13,12 +13,12 @@
  *
  * function   entries  stmts chunks     add     mul   div  trig other
  * mass             4     10      1       8       6     0     2     0
- * h                2      6      1       3       9     0     1     0
+ * h                2      8      1       4      10     0     2     0
  * F_gravity        2      2      1       0       0     0     0     0
  * F_spring         2      2      1       0       0     0     0     0
  * tcp_pose        12     21      1       6       9     0     4     0
  * J_tcp           12     19      1       5      13     0     4     0
- * Jdqd_tcp         6     11      1       6      12     0     4     0
+ * Jdqd_tcp         6     16      1       6      14     0     4     0
  * com              9     17      1       6      14     0     4     0
  */
 #ifndef PLANAR2R_FLEX_RIGID_H

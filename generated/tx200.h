@@ -112,16 +112,16 @@
  *   p[66]	d_link6_x        = 450 (damping)
  *   p[67]	k_link6_y        = 450000 (stiffness)
  *   p[68]	d_link6_y        = 450 (damping)
- * bodies with mass: 15; work array: 827 doubles
+ * bodies with mass: 15; work array: 557 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
  * mass          1600   3083     16    3672    4742     0    78     0
- * h               40   1445      8    2386    3305     0    78     0
+ * h               40    642      4     783    1185     0    76     0
  * F_gravity       40    363      2     332     640     0    78     0
  * F_spring        40     40      1      34     102     0     0     0
  * tcp_pose        12    322      2     265     501     0    80     0
  * J_tcp          240    715      4     511     929     0    80     0
- * Jdqd_tcp         6    892      5    1229    1574     0    80     0
+ * Jdqd_tcp         6    575      3     641    1118     0    80     0
  * com             45    400      2     334     575     0    80     0
  */
 #ifndef TX200_H
@@ -131,7 +131,7 @@
  * array w tx200_NWORK; kernel NAME writes tx200_NOUT_NAME values */
 #define tx200_NDOF 40
 #define tx200_NBODY 15
-#define tx200_NWORK 827
+#define tx200_NWORK 557
 #define tx200_NPARAM 69
 #define tx200_NOUT_mass 1600
 #define tx200_NOUT_h 40

@@ -81,14 +81,14 @@
  * bodies with mass: 15; work array: 0 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass            36    164      1     197     247     0     8     0
- * h                6    197      1     323     464     0     8     0
- * F_gravity        6     28      1      36      52     0     8     0
+ * mass            36    161      1     195     247     0     8     0
+ * h                6     98      1     131     205     0    10     0
+ * F_gravity        6     27      1      34      50     0     8     0
  * F_spring         6      6      1       0       0     0     0     0
- * tcp_pose        12     45      1      30      56     0    12     0
- * J_tcp           36     79      1      45      75     0    10     0
- * Jdqd_tcp         6     78      1     100     136     0    10     0
- * com             45     84      1      59      80     0    10     0
+ * tcp_pose        12     46      1      29      54     0    12     0
+ * J_tcp           36     78      1      43      80     0    10     0
+ * Jdqd_tcp         6     79      1      83     155     0    12     0
+ * com             45     83      1      57      79     0    10     0
  */
 #ifndef TX200_RIGID_H
 #define TX200_RIGID_H

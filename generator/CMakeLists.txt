@@ -16,8 +16,8 @@ add_library(fmgen STATIC ${FMGEN_SOURCES} ${EMBED_C})
 target_include_directories(fmgen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                         ${PROJECT_SOURCE_DIR}/runtime)
 target_link_libraries(fmgen PUBLIC PkgConfig::YAML LibXml2::LibXml2 m)
-# the URDF importer writes its YAML through fm_out (runtime/io): a cycle
-# between two static libraries, which CMake resolves by repeating them
-target_link_libraries(fmgen PUBLIC fmrt)
+# errors and atomic outputs (runtime/io, library fmio) are the layer below
+# every stage, the generator included
+target_link_libraries(fmgen PUBLIC fmio)
 # dyn_mass.c: principal axes of the constant inertias (dsyev_)
 target_link_libraries(fmgen PUBLIC ${LAPACK_LIBRARIES})

@@ -14,15 +14,43 @@
 
 //---- topology checks ----
 
-// 0 if every index and axis the formulations rely on is sane
+// 1 if all n values are finite: a NaN or an infinity would reach the
+// generated C as a literal that does not compile
+static int finite_all(const double *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
+// 0 if every index, number and axis the formulations rely on is sane
 static int check_topo(const fm_topo *t, fm_error *err)
 {
+    if (!finite_all(t->gravity, 3) || !finite_all(t->tcp_xyz, 3) ||
+        !finite_all(t->tcp_rpy, 3)) {
+        fm_error_set(err, FM_BADINPUT, "%s: gravity or TCP pose is not a "
+                     "finite number", t->source);
+        return -1;
+    }
     for (int i = 0; i < t->nbody; i++) {
         const fm_body *y = &t->body[i];
+        if (!finite_all(y->origin_xyz, 3) || !finite_all(y->origin_rpy, 3) ||
+            !finite_all(y->axis, 3) || !finite_all(y->com, 3) ||
+            !finite_all(y->inertia, 6) || !finite_all(&y->mass, 1) ||
+            !finite_all(&y->armature, 1)) {
+            fm_error_at(err, t->source, y->line, y->col,
+                        "body %s: a value is not a finite number", y->name);
+            return -1;
+        }
+        if (y->mass < 0) {
+            fm_error_at(err, t->source, y->line, y->col,
+                        "body %s: negative mass", y->name);
+            return -1;
+        }
         if (y->parent < -1 || y->parent >= i) {
             fm_error_at(err, t->source, y->line, y->col,
-                        "body %d: parent %d is not an earlier body", i,
-                        y->parent);
+                        "body %s: its parent must come before it", y->name);
             return -1;
         }
         if (y->joint != FM_JOINT_FIXED) {
@@ -30,14 +58,14 @@ static int check_topo(const fm_topo *t, fm_error *err)
                             y->axis[2] * y->axis[2]);
             if (!(n > 1e-12) || !isfinite(n)) {
                 fm_error_at(err, t->source, y->line, y->col,
-                            "body %d: joint axis is zero", i);
+                            "body %s: joint axis is zero", y->name);
                 return -1;
             }
         }
         if (y->mass_param >= t->nparam || y->k_param >= t->nparam ||
             y->d_param >= t->nparam) {
             fm_error_at(err, t->source, y->line, y->col,
-                        "body %d: parameter index out of range", i);
+                        "body %s: parameter index out of range", y->name);
             return -1;
         }
     }
@@ -137,10 +165,9 @@ static void free_builder(dynb *b)
     free(b->hasI);
     free(b->Ic);
     free(b->IL);
-    free(b->v);
-    free(b->a);
 }
 
+// the pool and the output tables
 void fm_dyn_free(fm_dyn *d)
 {
     if (!d)
@@ -151,6 +178,7 @@ void fm_dyn_free(fm_dyn *d)
     memset(d, 0, sizeof *d);
 }
 
+// every quantity of t as expressions in one pool
 int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
 {
     memset(d, 0, sizeof *d);
@@ -176,8 +204,6 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
     b.hasI = calloc(n1, sizeof *b.hasI);
     b.Ic = calloc(n1, sizeof *b.Ic);
     b.IL = calloc(n1, sizeof *b.IL);
-    b.v = calloc(n1, sizeof *b.v);
-    b.a = calloc(n1, sizeof *b.a);
     d->pool = b.x = fm_ex_pool_new();
     d->ndof = n;
     for (int i = 0; i < t->nbody; i++)
@@ -189,7 +215,7 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
     d->nout[FM_JDQD_TCP] = 6;
     d->nout[FM_COM] = 3 * d->nbody;
     int ok = b.dof && b.frame && b.E && b.body && b.D && b.pd && b.root &&
-             b.F && b.W && b.S && b.I && b.hasI && b.Ic && b.IL && b.v && b.a && b.x;
+             b.F && b.W && b.S && b.I && b.hasI && b.Ic && b.IL && b.x;
     for (int k = 0; k < FM_NQUANT && ok; k++) {
         d->out[k] = calloc(d->nout[k] ? d->nout[k] : 1, sizeof(fm_ex));
         ok = d->out[k] != NULL;

@@ -1,13 +1,12 @@
 /* dyn_bias.c: h(q, qd) by Newton-Euler with qdd = 0 and no gravity (O(n)),
- * and Jdot*qd at the TCP from the acceleration recursion.
+ * and Jdot*qd at the TCP from the same acceleration recursion.
  *
- * h is computed in each DOF's own (axis-aligned) frame: there the inertias
- * are constants and S is a unit axis, and a DH-like joint transform is a
- * permutation times one planar rotation, so the transforms cost less than
- * building world-frame inertias would.  Jdot*qd uses spatial vectors at
- * the reference origin (Featherstone's world convention, in each tree's
- * root frame): a joint's S is fixed in its parent, so its rate is
- * v_parent x S and nothing is transformed between bodies.
+ * h is computed in each DOF's own (axis-aligned) frame, in the classical
+ * form (angular velocity, angular acceleration, acceleration of the frame
+ * origin): there the inertias are constants and the joint axis is z, and a
+ * DH-like joint transform is a permutation times one planar rotation, so
+ * the transforms cost less than building world-frame inertias would (this
+ * halved h on the 40-DOF chain).
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,95 +14,49 @@
 
 #include "dyn_int.h"
 
-// velocities and velocity-product accelerations, from the roots out
-static void forward(dynb *b)
-{
-    fm_expool *x = b->x;
-    for (int j = 0; j < b->n; j++) {
-        fm_ex qd = fm_ex_var(x, FM_EX_QD, j);
-        dyn_sv vj;
-        dv_scale(b, qd, b->S[j].a, vj.a);
-        dv_scale(b, qd, b->S[j].l, vj.l);
-        int p = b->pd[j];
-        if (p < 0) {
-            b->v[j] = vj;
-            dv_const(b, (double[3]){0, 0, 0}, b->a[j].a);
-            dv_const(b, (double[3]){0, 0, 0}, b->a[j].l);
-        } else {
-            // a_j = a_p + v_p x (S_j qd_j): v_j x S_j qd_j less vJ x vJ = 0
-            dyn_sv c;
-            dv_sadd(b, &b->v[p], &vj, &b->v[j]);
-            dv_crossm(b, &b->v[p], &vj, &c);
-            dv_sadd(b, &b->a[p], &c, &b->a[j]);
-        }
-        dv_hint3(b, b->v[j].a, "om%d", j);
-        dv_hint3(b, b->v[j].l, "vo%d", j);
-        dv_hint3(b, b->a[j].a, "al%d", j);
-        dv_hint3(b, b->a[j].l, "ao%d", j);
-    }
-}
-
 //---- h in the DOF frames ----
 
 // the joint of DOF j: child frame = parent frame * (R, r), R = D Rz(q)
 typedef struct joint {
-    const double *D;    /* constant part, R9 + p3                   */
-    fm_ex c, s;         /* cos, sin of q (revolute), else 1, 0      */
+    fm_ex R[9];         /* D Rz(q) (revolute) or D: once per joint, so
+                           that a dense D costs 15 flops per vector    */
     fm_ex r[3];         /* origin of the child in the parent        */
 } joint;
 
+// the symbolic transform of DOF j's joint
 static void joint_of(dynb *b, int j, joint *J)
 {
     fm_expool *x = b->x;
-    fm_ex q = fm_ex_var(x, FM_EX_Q, j);
-    J->D = b->D[j];
-    dv_const(b, J->D + 9, J->r);
+    fm_ex q = fm_ex_var(x, FM_EX_Q, j), K[9];
+    const double *D = b->D[j];
+    for (int i = 0; i < 9; i++)
+        K[i] = dv_k(b, D[i]);
+    dv_const(b, D + 9, J->r);
     if (b->t->body[b->body[j]].joint == FM_JOINT_REVOLUTE) {
-        J->c = fm_ex_cos(x, q);
-        J->s = fm_ex_sin(x, q);
+        dv_turnz(b, K, fm_ex_cos(x, q), fm_ex_sin(x, q), J->R);
     } else {
-        J->c = dv_k(b, 1);
-        J->s = dv_k(b, 0);
-        fm_ex ax[3] = {dv_k(b, J->D[2]), dv_k(b, J->D[5]), dv_k(b, J->D[8])};
+        memcpy(J->R, K, sizeof K);
+        fm_ex ax[3] = {K[2], K[5], K[8]};
         dv_scale(b, q, ax, ax);
         dv_add(b, J->r, ax, J->r);
     }
 }
 
-// R^T u = Rz^T (D^T u)
+// R^T u
 static void joint_rt(dynb *b, const joint *J, const fm_ex u[3], fm_ex out[3])
 {
-    fm_expool *x = b->x;
-    double Dt[9];
-    for (int i = 0; i < 3; i++)
-        for (int k = 0; k < 3; k++)
-            Dt[3 * i + k] = J->D[3 * k + i];
-    fm_ex y[3];
-    dv_cmat(b, Dt, u, y);
-    out[0] = fm_ex_add(x, fm_ex_mul(x, J->c, y[0]), fm_ex_mul(x, J->s, y[1]));
-    out[1] = fm_ex_sub(x, fm_ex_mul(x, J->c, y[1]), fm_ex_mul(x, J->s, y[0]));
-    out[2] = y[2];
+    fm_ex r[3];
+    for (int i = 0; i < 3; i++) {
+        fm_ex c[3] = {J->R[i], J->R[3 + i], J->R[6 + i]};
+        r[i] = dv_dot(b, c, u);
+    }
+    memcpy(out, r, sizeof r);
 }
 
-// R u = D (Rz u)
+// R u
 static void joint_r(dynb *b, const joint *J, const fm_ex u[3], fm_ex out[3])
 {
-    fm_expool *x = b->x;
-    fm_ex y[3];
-    y[0] = fm_ex_sub(x, fm_ex_mul(x, J->c, u[0]), fm_ex_mul(x, J->s, u[1]));
-    y[1] = fm_ex_add(x, fm_ex_mul(x, J->s, u[0]), fm_ex_mul(x, J->c, u[1]));
-    y[2] = u[2];
-    dv_cmat(b, J->D, y, out);
-}
-
-// a parent-frame motion vector in the child frame: [R^T w ; R^T (v + w x r)]
-static void motion_in(dynb *b, const joint *J, const dyn_sv *m, dyn_sv *out)
-{
-    fm_ex t[3];
-    dv_cross(b, m->a, J->r, t);
-    dv_add(b, m->l, t, t);
-    joint_rt(b, J, m->a, out->a);
-    joint_rt(b, J, t, out->l);
+    dv_rot(b, J->R, u, out);
 }
 
 // a child-frame force in the parent frame: [R n + r x R f ; R f]
@@ -117,51 +70,113 @@ static void force_out(dynb *b, const joint *J, const dyn_sv *f, dyn_sv *out)
     memcpy(out->l, rf, sizeof rf);
 }
 
+// Jdot*qd at the TCP: the classical acceleration of the TCP point and the
+// angular acceleration with qdd = 0, from the frame it is welded to
+static void tcp_accel(dynb *b, const dyn_sv *w, const dyn_sv *a)
+{
+    fm_ex *out = b->d->out[FM_JDQD_TCP];
+    double et[12];
+    int f = dyn_tcp_const(b, et);
+    if (f < 0) {
+        for (int i = 0; i < 6; i++)
+            out[i] = dv_k(b, 0);
+        return;
+    }
+    const fm_ex *om = w[f].a, *dw = a[f].a;
+    fm_ex e[3], t[3], pdd[3];
+    dv_const(b, et + 9, e);
+    dv_cross(b, om, e, t);
+    dv_cross(b, om, t, t);
+    dv_cross(b, dw, e, pdd);
+    dv_add(b, pdd, t, pdd);
+    dv_add(b, a[f].l, pdd, pdd);
+    // to the world: the frame's rotation in its root, then the root's
+    const fm_ex *RF = b->F[f].R, *RW = b->W[b->root[f]].R;
+    dv_rot(b, RF, pdd, t);
+    dv_rot(b, RW, t, out);
+    dv_rot(b, RF, dw, t);
+    dv_rot(b, RW, t, out + 3);
+}
+
+// the planar part of u x (e_z s): (u_y s, -u_x s, 0)
+static void cross_ez(dynb *b, const fm_ex u[3], fm_ex s, fm_ex out[3])
+{
+    out[0] = fm_ex_mul(b->x, u[1], s);
+    out[1] = fm_ex_neg(b->x, fm_ex_mul(b->x, u[0], s));
+    out[2] = dv_k(b, 0);
+}
+
 // Newton-Euler with qdd = 0 in each DOF's own frame, where the inertias
-// are constants and S is a unit axis: h_j is one component of the force
+// are constants and the joint axis is z: h_j is one component of the
+// force.  Classical form (angular velocity and acceleration, acceleration
+// of the frame origin): no linear velocity is needed.
 static void bias_local(dynb *b)
 {
     fm_expool *x = b->x;
     int n = b->n;
-    dyn_sv *v = calloc(n + 1, sizeof *v), *a = calloc(n + 1, sizeof *a),
+    dyn_sv *w = calloc(n + 1, sizeof *w), *a = calloc(n + 1, sizeof *a),
            *fc = calloc(n + 1, sizeof *fc);
     joint *J = calloc(n + 1, sizeof *J);
-    if (!v || !a || !fc || !J) {
+    if (!w || !a || !fc || !J) {
         fprintf(stderr, "flexmill: out of memory (dynamics)\n");
         abort(); // as the expression pool does
     }
-    fm_ex zero = dv_k(b, 0);
+    fm_ex zero = dv_k(b, 0), z3[3] = {zero, zero, zero};
+    // w[j].a: angular velocity; a[j].a: angular acceleration, a[j].l:
+    // acceleration of the frame's origin
     for (int j = 0; j < n; j++) {
         int rev = b->t->body[b->body[j]].joint == FM_JOINT_REVOLUTE;
-        fm_ex qd = fm_ex_var(x, FM_EX_QD, j);
-        dyn_sv vj = {{zero, zero, rev ? qd : zero}, {zero, zero, rev ? zero : qd}};
+        fm_ex qd = fm_ex_var(x, FM_EX_QD, j), t[3], u[3];
         joint_of(b, j, &J[j]);
         int p = b->pd[j];
-        if (p < 0) {
-            v[j] = vj;
-            a[j] = (dyn_sv){{zero, zero, zero}, {zero, zero, zero}};
-        } else {
-            dyn_sv vp, ap, c;
-            motion_in(b, &J[j], &v[p], &vp);
-            motion_in(b, &J[j], &a[p], &ap);
-            dv_sadd(b, &vp, &vj, &v[j]);
-            dv_crossm(b, &vp, &vj, &c);
-            dv_sadd(b, &ap, &c, &a[j]);
+        memcpy(w[j].a, z3, sizeof z3);
+        memcpy(a[j].a, z3, sizeof z3);
+        memcpy(a[j].l, z3, sizeof z3);
+        if (p >= 0) {
+            // the origin's acceleration as a point of the parent
+            dv_cross(b, w[p].a, J[j].r, u);
+            dv_cross(b, w[p].a, u, u);
+            dv_cross(b, a[p].a, J[j].r, t);
+            dv_add(b, t, u, t);
+            dv_add(b, a[p].l, t, t);
+            joint_rt(b, &J[j], t, a[j].l);
+            joint_rt(b, &J[j], w[p].a, w[j].a);
+            joint_rt(b, &J[j], a[p].a, a[j].a);
         }
-        dv_hint3(b, v[j].a, "wL%d", j);
-        dv_hint3(b, v[j].l, "vL%d", j);
+        cross_ez(b, w[j].a, qd, t);
+        if (rev) {
+            dv_add(b, a[j].a, t, a[j].a);   // w_p x z qd
+            w[j].a[2] = fm_ex_add(x, w[j].a[2], qd);
+        } else {
+            dv_add(b, t, t, t);             // Coriolis: 2 w x z qd
+            dv_add(b, a[j].l, t, a[j].l);
+        }
+        dv_hint3(b, w[j].a, "wL%d", j);
         dv_hint3(b, a[j].a, "dwL%d", j);
         dv_hint3(b, a[j].l, "aL%d", j);
     }
+    // about the frame origin: f = m a + dw x h + w x (w x h),
+    // n = I dw + w x I w + h x a
     for (int j = 0; j < n; j++) {
-        fc[j] = (dyn_sv){{zero, zero, zero}, {zero, zero, zero}};
+        memcpy(fc[j].a, z3, sizeof z3);
+        memcpy(fc[j].l, z3, sizeof z3);
         if (!b->hasI[j])
             continue; // a massless frame exerts nothing
-        dyn_sv ia, iv, g;
-        dv_inertia_mul(b, &b->IL[j], &a[j], &ia);
-        dv_inertia_mul(b, &b->IL[j], &v[j], &iv);
-        dv_crossf(b, &v[j], &iv, &g);
-        dv_sadd(b, &ia, &g, &fc[j]);
+        const dyn_inertia *I = &b->IL[j];
+        const fm_ex *om = w[j].a, *dw = a[j].a, *ao = a[j].l;
+        fm_ex t[3], u[3];
+        dv_scale(b, I->m, ao, fc[j].l);
+        dv_cross(b, dw, I->h, t);
+        dv_add(b, fc[j].l, t, fc[j].l);
+        dv_cross(b, om, I->h, t);
+        dv_cross(b, om, t, t);
+        dv_add(b, fc[j].l, t, fc[j].l);
+        dv_symv(b, I->I, dw, fc[j].a);
+        dv_symv(b, I->I, om, t);
+        dv_cross(b, om, t, u);
+        dv_add(b, fc[j].a, u, fc[j].a);
+        dv_cross(b, I->h, ao, u);
+        dv_add(b, fc[j].a, u, fc[j].a);
     }
     static const char *const fx[6] = {"_1", "_2", "_3", "_4", "_5", "_6"};
     fm_ex *h = b->d->out[FM_H];
@@ -179,38 +194,15 @@ static void bias_local(dynb *b)
             dv_sadd(b, &fc[p], &t, &fc[p]);
         }
     }
-    free(v);
+    tcp_accel(b, w, a);
+    free(w);
     free(a);
     free(fc);
     free(J);
 }
 
-// classical acceleration of the TCP point and angular acceleration, qdd = 0
-static void tcp_accel(dynb *b)
-{
-    fm_ex *out = b->d->out[FM_JDQD_TCP], P[3];
-    int f = dyn_tcp_point(b, P);
-    if (f < 0) {
-        for (int i = 0; i < 6; i++)
-            out[i] = dv_k(b, 0);
-        return;
-    }
-    const dyn_sv *v = &b->v[f], *a = &b->a[f];
-    fm_ex pd[3], pdd[3], t[3];
-    dv_cross(b, v->a, P, t);
-    dv_add(b, v->l, t, pd);
-    dv_cross(b, a->a, P, t);
-    dv_add(b, a->l, t, pdd);
-    dv_cross(b, v->a, pd, t);
-    dv_add(b, pdd, t, pdd);
-    const fm_ex *R = b->W[b->root[f]].R;
-    dv_rot(b, R, pdd, out);
-    dv_rot(b, R, a->a, out + 3);
-}
-
+// h and Jdot*qd
 void dyn_bias(dynb *b)
 {
     bias_local(b);
-    forward(b);
-    tcp_accel(b);
 }

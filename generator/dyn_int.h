@@ -13,6 +13,12 @@
  * frame nothing depends on the root's q, so M does not depend on q1 and
  * the first links are constants.  M, h and F are frame invariant; the
  * world-frame quantities (TCP, J, COM) are rotated back at the end.
+ *
+ * Names (fm_ex_hint) carry 0-based DOF numbers, like the emitter's S<k> and
+ * C<k>: R2_13 is row 1, column 3 of DOF 2's axis-aligned frame in its
+ * root's coords, p2_x its origin, oz2 = o x z, Ic2_* its composite inertia,
+ * F2_1..6 = Ic S; wL2, dwL2, aL2, fL2 the h recursion in DOF 2's own frame;
+ * Rw0/pw0 a root in the world, g0 gravity in the root's coords.
  */
 #ifndef FM_DYN_INT_H
 #define FM_DYN_INT_H
@@ -57,7 +63,6 @@ typedef struct dynb {
     dyn_inertia *Ic;      /* DOF -> composite inertia of the subtree       */
     dyn_inertia *IL;      /* DOF -> I in the DOF's own frame: constants
                              (but for a parametric mass)                  */
-    dyn_sv *v, *a;        /* DOF -> velocity, qdd = 0 acceleration         */
 } dynb;
 
 //---- symbolic vector algebra (dyn_vec.c) ----
@@ -69,21 +74,20 @@ void dv_sub(dynb *b, const fm_ex u[3], const fm_ex v[3], fm_ex out[3]);
 void dv_scale(dynb *b, fm_ex s, const fm_ex u[3], fm_ex out[3]);
 void dv_cross(dynb *b, const fm_ex u[3], const fm_ex v[3], fm_ex out[3]);
 void dv_const(dynb *b, const double c[3], fm_ex out[3]);
-/* R u and R^T u for a symbolic R (row-major 9) */
+/* R u for a symbolic R (row-major 9) */
 void dv_rot(dynb *b, const fm_ex R[9], const fm_ex u[3], fm_ex out[3]);
-void dv_rott(dynb *b, const fm_ex R[9], const fm_ex u[3], fm_ex out[3]);
 /* C u for a constant C */
 void dv_cmat(dynb *b, const double C[9], const fm_ex u[3], fm_ex out[3]);
 /* R c for a constant c; R C for a constant C */
 void dv_rotc(dynb *b, const fm_ex R[9], const double c[3], fm_ex out[3]);
 void dv_matc(dynb *b, const fm_ex R[9], const double C[9], fm_ex out[9]);
+/* K Rz(q) from c = cos q, s = sin q: the first two columns turn */
+void dv_turnz(dynb *b, const fm_ex K[9], fm_ex c, fm_ex s, fm_ex out[9]);
 /* symmetric 3x3 (xx yy zz xy xz yz) times u */
 void dv_symv(dynb *b, const fm_ex I[6], const fm_ex u[3], fm_ex out[3]);
 /* spatial algebra */
 fm_ex dv_sdot(dynb *b, const dyn_sv *u, const dyn_sv *f);
 void dv_sadd(dynb *b, const dyn_sv *u, const dyn_sv *v, dyn_sv *out);
-void dv_crossm(dynb *b, const dyn_sv *u, const dyn_sv *v, dyn_sv *out);
-void dv_crossf(dynb *b, const dyn_sv *u, const dyn_sv *f, dyn_sv *out);
 void dv_inertia_mul(dynb *b, const dyn_inertia *I, const dyn_sv *u,
                     dyn_sv *out);
 void dv_inertia_add(dynb *b, const dyn_inertia *u, const dyn_inertia *v,
@@ -108,6 +112,8 @@ void dc_pose_id(double a[12]);
 
 int dyn_kinematics(dynb *b, fm_error *err);   /* dyn_kin.c: frames, S  */
 void dyn_tcp(dynb *b);                         /* dyn_kin.c: TCP, J, COM */
+/* the TCP's constant pose in its DOF frame; that frame, or -1 (world) */
+int dyn_tcp_const(dynb *b, double et[12]);
 /* the TCP point in reference coords; its DOF frame, or -1 (world) */
 int dyn_tcp_point(dynb *b, fm_ex P[3]);
 int dyn_inertias(dynb *b, fm_error *err);     /* dyn_mass.c: I, Ic     */

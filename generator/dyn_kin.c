@@ -7,20 +7,6 @@
 
 //---- frames ----
 
-// out = K Rz(q): only the first two columns turn
-static void turn_z(dynb *b, const fm_ex K[9], fm_ex c, fm_ex s, fm_ex out[9])
-{
-    fm_expool *x = b->x;
-    fm_ex r[9];
-    for (int i = 0; i < 3; i++) {
-        fm_ex k0 = K[3 * i], k1 = K[3 * i + 1];
-        r[3 * i] = fm_ex_add(x, fm_ex_mul(x, k0, c), fm_ex_mul(x, k1, s));
-        r[3 * i + 1] = fm_ex_sub(x, fm_ex_mul(x, k1, c), fm_ex_mul(x, k0, s));
-        r[3 * i + 2] = K[3 * i + 2];
-    }
-    memcpy(out, r, sizeof r);
-}
-
 // name the entries of a frame: R<k>_<row><col>, p<k>_x
 static void hint_frame(dynb *b, const dyn_frame *f, const char *rn,
                        const char *pn, int k)
@@ -54,7 +40,7 @@ static void frame_of(dynb *b, int j)
             K[i] = dv_k(b, D[i]);
         dv_const(b, D + 9, w->p);
         if (rev) {
-            turn_z(b, K, c, s, w->R);
+            dv_turnz(b, K, c, s, w->R);
         } else {
             memcpy(w->R, K, sizeof K);
             fm_ex ax[3] = {K[2], K[5], K[8]}, t[3];
@@ -70,7 +56,7 @@ static void frame_of(dynb *b, int j)
     dv_rotc(b, fp->R, D + 9, o);
     dv_add(b, fp->p, o, o);
     if (rev) {
-        turn_z(b, K, c, s, f->R);
+        dv_turnz(b, K, c, s, f->R);
         memcpy(f->p, o, sizeof o);
     } else {
         memcpy(f->R, K, sizeof K);
@@ -81,6 +67,7 @@ static void frame_of(dynb *b, int j)
     hint_frame(b, f, "R%d", "p%d", j);
 }
 
+// every DOF frame and its motion subspace, from the roots out
 int dyn_kinematics(dynb *b, fm_error *err)
 {
     (void)err;
@@ -112,7 +99,7 @@ static void to_world_point(dynb *b, int r, const fm_ex u[3], fm_ex out[3])
 }
 
 // the TCP's constant pose in the frame of its body's DOF frame
-static int tcp_const(dynb *b, double et[12])
+int dyn_tcp_const(dynb *b, double et[12])
 {
     const fm_topo *t = b->t;
     double o[12];
@@ -126,10 +113,11 @@ static int tcp_const(dynb *b, double et[12])
     return t->tcp_body >= 0 ? b->frame[t->tcp_body] : -1;
 }
 
+// the TCP point in its root's coords
 int dyn_tcp_point(dynb *b, fm_ex P[3])
 {
     double et[12];
-    int f = tcp_const(b, et);
+    int f = dyn_tcp_const(b, et);
     if (f < 0) {
         dv_const(b, et + 9, P);
         return -1;
@@ -140,6 +128,7 @@ int dyn_tcp_point(dynb *b, fm_ex P[3])
     return f;
 }
 
+// TCP pose and J in the world frame, and every body's COM
 void dyn_tcp(dynb *b)
 {
     const fm_topo *t = b->t;
@@ -149,7 +138,7 @@ void dyn_tcp(dynb *b)
         J[i] = dv_k(b, 0);
     double et[12];
     fm_ex P[3];
-    tcp_const(b, et);
+    dyn_tcp_const(b, et);
     int f = dyn_tcp_point(b, P);
     if (f < 0) {
         for (int i = 0; i < 3; i++)

@@ -150,6 +150,7 @@ static void point_inertia(double m, const double c[3], double J[6])
     J[5] = -m * c[1] * c[2];
 }
 
+// per-frame inertias (reference and own coords) and composites
 int dyn_inertias(dynb *b, fm_error *err)
 {
     const fm_topo *t = b->t;

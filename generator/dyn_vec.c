@@ -18,6 +18,7 @@ fm_ex dv_k(dynb *b, double v)
     return fm_ex_const(b->x, v);
 }
 
+// u . v
 fm_ex dv_dot(dynb *b, const fm_ex u[3], const fm_ex v[3])
 {
     fm_expool *x = b->x;
@@ -26,24 +27,28 @@ fm_ex dv_dot(dynb *b, const fm_ex u[3], const fm_ex v[3])
                      fm_ex_mul(x, u[2], v[2]));
 }
 
+// u + v
 void dv_add(dynb *b, const fm_ex u[3], const fm_ex v[3], fm_ex out[3])
 {
     for (int i = 0; i < 3; i++)
         out[i] = fm_ex_add(b->x, u[i], v[i]);
 }
 
+// u - v
 void dv_sub(dynb *b, const fm_ex u[3], const fm_ex v[3], fm_ex out[3])
 {
     for (int i = 0; i < 3; i++)
         out[i] = fm_ex_sub(b->x, u[i], v[i]);
 }
 
+// s u
 void dv_scale(dynb *b, fm_ex s, const fm_ex u[3], fm_ex out[3])
 {
     for (int i = 0; i < 3; i++)
         out[i] = fm_ex_mul(b->x, s, u[i]);
 }
 
+// u x v
 void dv_cross(dynb *b, const fm_ex u[3], const fm_ex v[3], fm_ex out[3])
 {
     fm_expool *x = b->x;
@@ -55,12 +60,14 @@ void dv_cross(dynb *b, const fm_ex u[3], const fm_ex v[3], fm_ex out[3])
     memcpy(out, r, sizeof r);
 }
 
+// a constant vector
 void dv_const(dynb *b, const double c[3], fm_ex out[3])
 {
     for (int i = 0; i < 3; i++)
         out[i] = dv_k(b, c[i]);
 }
 
+// R u
 void dv_rot(dynb *b, const fm_ex R[9], const fm_ex u[3], fm_ex out[3])
 {
     fm_ex r[3];
@@ -69,16 +76,7 @@ void dv_rot(dynb *b, const fm_ex R[9], const fm_ex u[3], fm_ex out[3])
     memcpy(out, r, sizeof r);
 }
 
-void dv_rott(dynb *b, const fm_ex R[9], const fm_ex u[3], fm_ex out[3])
-{
-    fm_ex r[3];
-    for (int i = 0; i < 3; i++) {
-        fm_ex c[3] = {R[i], R[3 + i], R[6 + i]};
-        r[i] = dv_dot(b, c, u);
-    }
-    memcpy(out, r, sizeof r);
-}
-
+// C u, C constant: a signed permutation costs nothing
 void dv_cmat(dynb *b, const double C[9], const fm_ex u[3], fm_ex out[3])
 {
     fm_ex r[3];
@@ -90,6 +88,21 @@ void dv_cmat(dynb *b, const double C[9], const fm_ex u[3], fm_ex out[3])
     memcpy(out, r, sizeof r);
 }
 
+// out = K Rz(q): only the first two columns turn
+void dv_turnz(dynb *b, const fm_ex K[9], fm_ex c, fm_ex s, fm_ex out[9])
+{
+    fm_expool *x = b->x;
+    fm_ex r[9];
+    for (int i = 0; i < 3; i++) {
+        fm_ex k0 = K[3 * i], k1 = K[3 * i + 1];
+        r[3 * i] = fm_ex_add(x, fm_ex_mul(x, k0, c), fm_ex_mul(x, k1, s));
+        r[3 * i + 1] = fm_ex_sub(x, fm_ex_mul(x, k1, c), fm_ex_mul(x, k0, s));
+        r[3 * i + 2] = K[3 * i + 2];
+    }
+    memcpy(out, r, sizeof r);
+}
+
+// R c, c constant
 void dv_rotc(dynb *b, const fm_ex R[9], const double c[3], fm_ex out[3])
 {
     fm_ex u[3];
@@ -97,6 +110,7 @@ void dv_rotc(dynb *b, const fm_ex R[9], const double c[3], fm_ex out[3])
     dv_rot(b, R, u, out);
 }
 
+// R C, C constant, column by column
 void dv_matc(dynb *b, const fm_ex R[9], const double C[9], fm_ex out[9])
 {
     fm_ex r[9];
@@ -110,6 +124,7 @@ void dv_matc(dynb *b, const fm_ex R[9], const double C[9], fm_ex out[9])
     memcpy(out, r, sizeof r);
 }
 
+// I u for a symmetric I stored as xx yy zz xy xz yz
 void dv_symv(dynb *b, const fm_ex I[6], const fm_ex u[3], fm_ex out[3])
 {
     fm_ex r0[3] = {I[0], I[3], I[4]}, r1[3] = {I[3], I[1], I[5]},
@@ -125,34 +140,11 @@ fm_ex dv_sdot(dynb *b, const dyn_sv *u, const dyn_sv *f)
     return fm_ex_add(b->x, dv_dot(b, u->a, f->a), dv_dot(b, u->l, f->l));
 }
 
+// u + v for spatial vectors
 void dv_sadd(dynb *b, const dyn_sv *u, const dyn_sv *v, dyn_sv *out)
 {
     dv_add(b, u->a, v->a, out->a);
     dv_add(b, u->l, v->l, out->l);
-}
-
-// motion cross product u x v = [ua x va ; ua x vl + ul x va]
-void dv_crossm(dynb *b, const dyn_sv *u, const dyn_sv *v, dyn_sv *out)
-{
-    dyn_sv r;
-    fm_ex t1[3], t2[3];
-    dv_cross(b, u->a, v->a, r.a);
-    dv_cross(b, u->a, v->l, t1);
-    dv_cross(b, u->l, v->a, t2);
-    dv_add(b, t1, t2, r.l);
-    *out = r;
-}
-
-// force cross product u x* f = [ua x fa + ul x fl ; ua x fl]
-void dv_crossf(dynb *b, const dyn_sv *u, const dyn_sv *f, dyn_sv *out)
-{
-    dyn_sv r;
-    fm_ex t1[3], t2[3];
-    dv_cross(b, u->a, f->a, t1);
-    dv_cross(b, u->l, f->l, t2);
-    dv_add(b, t1, t2, r.a);
-    dv_cross(b, u->a, f->l, r.l);
-    *out = r;
 }
 
 // I u = [Ibar w + h x v ; m v - h x w] for u = [w; v]
@@ -170,6 +162,7 @@ void dv_inertia_mul(dynb *b, const dyn_inertia *I, const dyn_sv *u,
     *out = r;
 }
 
+// u + v for spatial inertias: 10 additions
 void dv_inertia_add(dynb *b, const dyn_inertia *u, const dyn_inertia *v,
                     dyn_inertia *out)
 {
@@ -179,6 +172,7 @@ void dv_inertia_add(dynb *b, const dyn_inertia *u, const dyn_inertia *v,
         out->I[i] = fm_ex_add(b->x, u->I[i], v->I[i]);
 }
 
+// the inertia of nothing
 void dv_inertia_zero(dynb *b, dyn_inertia *I)
 {
     fm_ex z = dv_k(b, 0);
@@ -205,6 +199,7 @@ void dv_hint(dynb *b, fm_ex e, const char *fmt, int index, const char *suffix)
     fm_ex_hint(b->x, e, name);
 }
 
+// hints <fmt % index>_x, _y, _z on a vector
 void dv_hint3(dynb *b, const fm_ex v[3], const char *fmt, int index)
 {
     static const char *const xyz[3] = {"_x", "_y", "_z"};
@@ -226,6 +221,7 @@ static double snap(double v)
     return v;
 }
 
+// URDF's rpy rotation Rz(y) Ry(p) Rx(r), round-off snapped
 void dc_rpy(const double rpy[3], double R[9])
 {
     double cr = cos(rpy[0]), sr = sin(rpy[0]), cp = cos(rpy[1]),
@@ -237,6 +233,7 @@ void dc_rpy(const double rpy[3], double R[9])
         R[i] = snap(r[i]);
 }
 
+// a rotation whose z column is the unit axis a
 void dc_align(const double a[3], double A[9])
 {
     // a coordinate axis: a signed cyclic permutation
@@ -275,6 +272,7 @@ void dc_align(const double a[3], double A[9])
     }
 }
 
+// c = a b for poses stored as R9 + p3 (c may alias a or b)
 void dc_pose_mul(const double a[12], const double b[12], double c[12])
 {
     double r[12];
@@ -288,6 +286,7 @@ void dc_pose_mul(const double a[12], const double b[12], double c[12])
     memcpy(c, r, sizeof r);
 }
 
+// the identity pose
 void dc_pose_id(double a[12])
 {
     memset(a, 0, 12 * sizeof *a);

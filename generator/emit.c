@@ -45,6 +45,7 @@ void *emit_xcalloc(size_t n, size_t size)
     return p;
 }
 
+// 1 for constants and variables
 static int is_leaf(enum fm_exop op)
 {
     return op <= FM_EX_P;
@@ -57,6 +58,7 @@ static fm_ex resolve(const fm_expool *x, fm_ex e)
     return d->op == FM_EX_NEG ? d->a : e;
 }
 
+// release a plan
 void emit_plan_free(plan *p)
 {
     if (!p)
@@ -69,6 +71,10 @@ void emit_plan_free(plan *p)
     free(p->slot);
     free(p->last);
     free(p->partner);
+    free(p->local);
+    free(p->cstamp);
+    free(p->cnt);
+    free(p->seen);
     free(p->s);
     free(p);
 }
@@ -112,6 +118,7 @@ static int inline_size(const plan *p, fm_ex o)
     return neg + p->size[r];
 }
 
+// decide which nodes get a statement (mat) and the inline sizes
 static void plan_materialize(plan *p)
 {
     for (fm_ex i = 0; i < p->top; i++) {
@@ -223,8 +230,10 @@ static void note_refs(plan *p, fm_ex e, int chunk)
         note_refs(p, d->b, chunk);
 }
 
+// chunk of every statement, and a w slot for each value used in a later chunk
 static void plan_slots(plan *p, int max_stmts)
 {
+    p->max_stmts = max_stmts;
     p->nchunk = p->ns ? (p->ns - 1) / max_stmts + 1 : 0;
     for (int j = 0; j < p->ns; j++) {
         stmt *s = &p->s[j];
@@ -317,6 +326,7 @@ typedef struct named {
     int j;
 } named;
 
+// qsort order: by name, then by statement
 static int cmp_named(const void *a, const void *b)
 {
     const named *u = a, *v = b;
@@ -414,7 +424,7 @@ static void put_expr(plan *p, FILE *f, fm_ex e, int min)
     }
     if (!p->mat[r]) {
         put_op(p, f, r, min);
-    } else if (p->slot[r] >= 0) {
+    } else if (p->slot[r] >= 0 && p->local[r] != p->cur) {
         p->used |= USE_W;
         fprintf(f, "w[%d]", p->slot[r]);
     } else {
@@ -501,22 +511,82 @@ void emit_put_stmt(plan *p, FILE *f, const stmt *s, const char *indent,
         fputs(";\n", f);
         return;
     }
-    int slot = p->slot[s->node];
-    if (slot >= 0) {
+    fm_ex r = s->node;
+    int slot = p->slot[r];
+    // a value for later chunks that this one uses too: a local and a copy
+    int keep = slot >= 0 && p->cstamp[r] == p->cur && p->cnt[r] > 0;
+    if (slot >= 0 && !keep) {
         p->used |= USE_W;
         fprintf(f, "w[%d] = ", slot);
     } else {
         fprintf(f, "const double %s = ", s->name);
     }
-    put_op(p, f, s->node, PREC_TOP);
-    if (slot >= 0 && name_ok(s->name))
+    put_op(p, f, r, PREC_TOP);
+    if (keep) {
+        p->used |= USE_W;
+        fprintf(f, ";\n%sw[%d] = %s;\n", indent, slot, s->name);
+        p->local[r] = p->cur;
+    } else if (slot >= 0 && name_ok(s->name)) {
         fprintf(f, "; /* %s */\n", s->name); // a meaningful name: keep it
-    else
+    } else {
         fputs(";\n", f);
+    }
+}
+
+// references to statements in the text of e, counted for chunk c; the
+// nodes first seen in c go onto p->seen
+static void count_refs(plan *p, fm_ex e, int c)
+{
+    fm_ex r = resolve(p->x, e);
+    const fm_exnode *d = fm_ex_node(p->x, r);
+    if (is_leaf(d->op))
+        return;
+    if (p->mat[r]) {
+        if (p->cstamp[r] != c) {
+            p->cstamp[r] = c;
+            p->cnt[r] = 0;
+            p->seen[p->nseen++] = r;
+        }
+        p->cnt[r]++;
+        return;
+    }
+    count_refs(p, d->a, c);
+    if (d->b >= 0)
+        count_refs(p, d->b, c);
+}
+
+void emit_chunk_begin(plan *p, FILE *f, int c, const char *indent)
+{
+    p->cur = c;
+    p->nseen = 0;
+    for (int j = c * p->max_stmts; j < p->ns && p->s[j].chunk == c; j++) {
+        const stmt *s = &p->s[j];
+        if (s->out >= 0) {
+            count_refs(p, s->node, c);
+        } else {
+            const fm_exnode *d = fm_ex_node(p->x, s->node);
+            count_refs(p, d->a, c);
+            if (d->b >= 0)
+                count_refs(p, d->b, c);
+        }
+    }
+    // a value from an earlier chunk used twice here is loaded once into
+    // its named local: tcc spends three instructions on each w[k] and one
+    // on a local, and the text reads R4_12 instead of w[2]
+    for (int k = 0; k < p->nseen; k++) {
+        fm_ex r = p->seen[k];
+        if (p->slot[r] < 0 || p->s[p->st[r]].chunk >= c || p->cnt[r] < 2)
+            continue;
+        p->used |= USE_W;
+        fprintf(f, "%sconst double %s = w[%d];\n", indent, p->s[p->st[r]].name,
+                p->slot[r]);
+        p->local[r] = c;
+    }
 }
 
 //---- plan ----
 
+// all four passes for the outputs ex[0..n-1]
 plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
                       int max_stmts, const char *what, fm_error *err)
 {
@@ -541,8 +611,13 @@ plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
     p->slot = emit_xcalloc(top, sizeof *p->slot);
     p->last = emit_xcalloc(top, sizeof *p->last);
     p->partner = emit_xcalloc(top, sizeof *p->partner);
+    p->local = emit_xcalloc(top, sizeof *p->local);
+    p->cstamp = emit_xcalloc(top, sizeof *p->cstamp);
+    p->cnt = emit_xcalloc(top, sizeof *p->cnt);
+    p->seen = emit_xcalloc(top, sizeof *p->seen);
     for (int i = 0; i < top; i++)
-        p->st[i] = p->slot[i] = p->last[i] = p->partner[i] = -1;
+        p->st[i] = p->slot[i] = p->last[i] = p->partner[i] = p->local[i] =
+            p->cstamp[i] = -1;
     if (plan_uses(p, ex, n)) {
         fm_error_set(err, FM_FAIL, "emit: %s depends on accelerations qdd, "
                      "which kernels do not take", what);
@@ -575,6 +650,7 @@ static void entry_label(char *buf, size_t size, enum fm_quantity q, int i,
         snprintf(buf, size, "%s[%d]", fm_quantity_name[q], i);
 }
 
+// the statements of one output entry, for `flexmill inspect`
 int fm_emit_entry(const fm_dyn *d, enum fm_quantity q, int index, FILE *f)
 {
     if ((int)q < 0 || q >= FM_NQUANT || index < 0 || index >= d->nout[q])

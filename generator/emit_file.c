@@ -47,6 +47,7 @@ typedef struct membuf {
     FILE *f;
 } membuf;
 
+// a stream that writes into memory
 static FILE *mb_open(membuf *m)
 {
     m->text = NULL;
@@ -89,6 +90,7 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
     for (int c = 0, j = 0; c < p->nchunk; c++) {
         FILE *b = mb_open(&body[c]);
         p->used = 0;
+        emit_chunk_begin(p, b, c, "    ");
         for (; j < p->ns && p->s[j].chunk == c; j++)
             emit_put_stmt(p, b, &p->s[j], "    ", NULL);
         used[c] = p->used;
@@ -260,6 +262,7 @@ static int expand(FILE *f, const char *tname, const char *const (*kv)[2],
 
 //---- entry points ----
 
+// release the sources of generated code
 void fm_code_free(fm_code *c)
 {
     if (!c)
@@ -293,6 +296,7 @@ static int check_names(const fm_topo *t, const char *prefix, fm_error *err)
     return FM_OK;
 }
 
+// the .c and .h text of all kernels of one model variant
 int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
             const fm_emit_opts *opts, fm_code *out, fm_error *err)
 {

@@ -4,6 +4,7 @@
 
 #include "emit.h"
 
+// topology -> formulation -> code, for the flexible or the rigid model
 int fm_generate(const fm_topo *t, int rigid, const fm_emit_opts *opts,
                 fm_code *out, fm_error *err)
 {

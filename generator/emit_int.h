@@ -29,7 +29,13 @@ typedef struct plan {
     stmt *s;
     int ns, nstmt_cap;
     int nchunk, nwork;
+    int max_stmts;            /* chunk c holds statements from c*max_stmts */
     /* printing state */
+    int cur;                  /* chunk being printed                     */
+    int32_t *local;           /* node -> chunk where it is a named local */
+    int32_t *cstamp, *cnt;    /* references counted for chunk cstamp     */
+    fm_ex *seen;              /* nodes referenced in the current chunk   */
+    int nseen;
     fm_ops ops;
     unsigned used;            /* USE_* of the chunk being printed        */
     int bad;                  /* a constant C cannot spell (inf, nan)    */
@@ -43,6 +49,9 @@ void emit_plan_free(plan *p);
  * adds to p->ops and p->used */
 void emit_put_stmt(plan *p, FILE *f, const stmt *s, const char *indent,
                    const char *label);
+/* start printing chunk c: count its references and load the values of
+ * earlier chunks that it uses more than once into named locals */
+void emit_chunk_begin(plan *p, FILE *f, int c, const char *indent);
 /* exit on exhaustion */
 void *emit_xcalloc(size_t n, size_t size);
 

@@ -73,11 +73,13 @@ void fm_ex_pool_free(fm_expool *x)
     free(x);
 }
 
+// nodes in the pool
 int fm_ex_count(const fm_expool *x)
 {
     return x->n;
 }
 
+// the node behind an index, NULL if out of range
 const fm_exnode *fm_ex_node(const fm_expool *x, fm_ex e)
 {
     return (e >= 0 && e < x->n) ? &x->node[e] : NULL;
@@ -172,6 +174,7 @@ static fm_ex intern(fm_expool *x, enum fm_exop op, fm_ex a, fm_ex b,
 
 //---- leaves ----
 
+// the constant v
 fm_ex fm_ex_const(fm_expool *x, double v)
 {
     if (v == 0)
@@ -179,6 +182,7 @@ fm_ex fm_ex_const(fm_expool *x, double v)
     return intern(x, FM_EX_CONST, -1, -1, -1, v);
 }
 
+// the variable q[i], qd[i], qdd[i] or p[i]
 fm_ex fm_ex_var(fm_expool *x, enum fm_exop kind, int index)
 {
     return intern(x, kind, -1, -1, index, 0);
@@ -186,6 +190,7 @@ fm_ex fm_ex_var(fm_expool *x, enum fm_exop kind, int index)
 
 //---- queries ----
 
+// 1 and its value if e is a constant
 int fm_ex_is_const(const fm_expool *x, fm_ex e, double *v)
 {
     if (e < 0 || e >= x->n || x->node[e].op != FM_EX_CONST)
@@ -195,12 +200,14 @@ int fm_ex_is_const(const fm_expool *x, fm_ex e, double *v)
     return 1;
 }
 
+// 1 if e is the constant 0
 int fm_ex_is_zero(const fm_expool *x, fm_ex e)
 {
     double v;
     return fm_ex_is_const(x, e, &v) && v == 0;
 }
 
+// the operator of e
 static enum fm_exop op_of(const fm_expool *x, fm_ex e)
 {
     return x->node[e].op;
@@ -208,6 +215,7 @@ static enum fm_exop op_of(const fm_expool *x, fm_ex e)
 
 //---- constructors ----
 
+// -a
 fm_ex fm_ex_neg(fm_expool *x, fm_ex a)
 {
     const fm_exnode *d = &x->node[a];
@@ -218,6 +226,37 @@ fm_ex fm_ex_neg(fm_expool *x, fm_ex a)
     return intern(x, FM_EX_NEG, a, -1, -1, 0);
 }
 
+// e as c * y with c a constant (1 when there is none; a negation flips it)
+static fm_ex split_coef(const fm_expool *x, fm_ex e, double *c)
+{
+    double sign = 1;
+    if (x->node[e].op == FM_EX_NEG) {
+        sign = -1;
+        e = x->node[e].a;
+    }
+    const fm_exnode *d = &x->node[e];
+    if (d->op == FM_EX_MUL && x->node[d->a].op == FM_EX_CONST) {
+        *c = sign * x->node[d->a].value;
+        return d->b;
+    }
+    *c = sign;
+    return e;
+}
+
+// 1 if {u, v} = {sin(t)^2, cos(t)^2} for one t
+static int sin_cos_squares(const fm_expool *x, fm_ex u, fm_ex v)
+{
+    const fm_exnode *du = &x->node[u], *dv = &x->node[v];
+    if (du->op != FM_EX_MUL || dv->op != FM_EX_MUL || du->a != du->b ||
+        dv->a != dv->b)
+        return 0;
+    const fm_exnode *fu = &x->node[du->a], *fv = &x->node[dv->a];
+    return fu->a == fv->a &&
+           ((fu->op == FM_EX_SIN && fv->op == FM_EX_COS) ||
+            (fu->op == FM_EX_COS && fv->op == FM_EX_SIN));
+}
+
+// a + b
 fm_ex fm_ex_add(fm_expool *x, fm_ex a, fm_ex b)
 {
     double ca, cb;
@@ -239,13 +278,15 @@ fm_ex fm_ex_add(fm_expool *x, fm_ex a, fm_ex b)
             return fm_ex_add(x, fm_ex_const(x, ca + c2), d.b);
         return intern(x, FM_EX_ADD, a, b, -1, 0);
     }
-    if (a == b)
-        return fm_ex_mul(x, fm_ex_const(x, 2), a);
+    // like terms: c1 y + c2 y -> (c1 + c2) y, which covers y + y and y - y
+    double c1, c2;
+    fm_ex y1 = split_coef(x, a, &c1), y2 = split_coef(x, b, &c2);
+    if (y1 == y2)
+        return fm_ex_mul(x, fm_ex_const(x, c1 + c2), y1);
+    // c sin(u)^2 + c cos(u)^2 -> c: world-frame inertias are full of them
+    if (c1 == c2 && sin_cos_squares(x, y1, y2))
+        return fm_ex_const(x, c1);
     enum fm_exop oa = op_of(x, a), ob = op_of(x, b);
-    if (oa == FM_EX_NEG && x->node[a].a == b)
-        return fm_ex_const(x, 0);
-    if (ob == FM_EX_NEG && x->node[b].a == a)
-        return fm_ex_const(x, 0);
     if (oa == FM_EX_NEG && ob == FM_EX_NEG)
         return fm_ex_neg(x, fm_ex_add(x, x->node[a].a, x->node[b].a));
     // a constant term floats out: (c + y) + z -> c + (y + z)
@@ -259,11 +300,13 @@ fm_ex fm_ex_add(fm_expool *x, fm_ex a, fm_ex b)
     return intern(x, FM_EX_ADD, a, b, -1, 0);
 }
 
+// a - b, stored as a + (-b)
 fm_ex fm_ex_sub(fm_expool *x, fm_ex a, fm_ex b)
 {
     return fm_ex_add(x, a, fm_ex_neg(x, b));
 }
 
+// a * b
 fm_ex fm_ex_mul(fm_expool *x, fm_ex a, fm_ex b)
 {
     // negations float up first, so that what remains is sign-free
@@ -313,6 +356,7 @@ static int pow2(double v)
     return v != 0 && isfinite(v) && fabs(m) == 0.5;
 }
 
+// a / b
 fm_ex fm_ex_div(fm_expool *x, fm_ex a, fm_ex b)
 {
     if (op_of(x, a) == FM_EX_NEG)
@@ -339,6 +383,7 @@ fm_ex fm_ex_div(fm_expool *x, fm_ex a, fm_ex b)
     return intern(x, FM_EX_DIV, a, b, -1, 0);
 }
 
+// sin(a)
 fm_ex fm_ex_sin(fm_expool *x, fm_ex a)
 {
     double c;
@@ -349,6 +394,7 @@ fm_ex fm_ex_sin(fm_expool *x, fm_ex a)
     return intern(x, FM_EX_SIN, a, -1, -1, 0);
 }
 
+// cos(a)
 fm_ex fm_ex_cos(fm_expool *x, fm_ex a)
 {
     double c;
@@ -359,6 +405,7 @@ fm_ex fm_ex_cos(fm_expool *x, fm_ex a)
     return intern(x, FM_EX_COS, a, -1, -1, 0);
 }
 
+// sqrt(a)
 fm_ex fm_ex_sqrt(fm_expool *x, fm_ex a)
 {
     double c;
@@ -395,6 +442,7 @@ static void push(fm_ex **v, int *n, int *cap, fm_ex e)
     (*v)[(*n)++] = e;
 }
 
+// qsort order of indices
 static int cmp_ex(const void *a, const void *b)
 {
     fm_ex u = *(const fm_ex *)a, v = *(const fm_ex *)b;
@@ -518,12 +566,14 @@ static fm_ex map_apply(fm_expool *x, fm_ex e, const map_spec *m)
     return x->memo[e];
 }
 
+// de/dv for one variable v
 fm_ex fm_ex_diff(fm_expool *x, fm_ex e, enum fm_exop kind, int index)
 {
     map_spec m = {MAP_DIFF, kind, index, 0};
     return map_apply(x, e, &m);
 }
 
+// de/dt along q' = qd, qd' = qdd
 fm_ex fm_ex_dt(fm_expool *x, fm_ex e)
 {
     // one pass with dq/dt = qd, dqd/dt = qdd seeded at the leaves: the same
@@ -532,6 +582,7 @@ fm_ex fm_ex_dt(fm_expool *x, fm_ex e)
     return map_apply(x, e, &m);
 }
 
+// e with one variable replaced by the constant v
 fm_ex fm_ex_subst(fm_expool *x, fm_ex e, enum fm_exop kind, int index, double v)
 {
     map_spec m = {MAP_SUBST, kind, index, v};
@@ -556,6 +607,7 @@ static double leaf_value(const fm_exnode *d, const double *q, const double *qd,
     return v ? v[d->var] : 0;
 }
 
+// values of n expressions at one state, sharing the work
 void fm_ex_eval_many(const fm_expool *x, const fm_ex *e, int n,
                      const double *q, const double *qd, const double *qdd,
                      const double *p, double *out)
@@ -606,6 +658,7 @@ void fm_ex_eval_many(const fm_expool *x, const fm_ex *e, int n,
     free(need);
 }
 
+// value of e at one state
 double fm_ex_eval(const fm_expool *x, fm_ex e, const double *q,
                   const double *qd, const double *qdd, const double *p)
 {
@@ -616,6 +669,7 @@ double fm_ex_eval(const fm_expool *x, fm_ex e, const double *q,
 
 //---- hints ----
 
+// attach a name hint to e (the first one stays)
 void fm_ex_hint(fm_expool *x, fm_ex e, const char *hint)
 {
     if (e < 0 || e >= x->n || x->hint[e] >= 0 || !hint || !*hint)
@@ -721,6 +775,7 @@ static void print_node(printer *pr, fm_ex e, int min, int depth)
         fputc(')', f);
 }
 
+// e as infix text, fully expanded, bounded in size
 void fm_ex_print(const fm_expool *x, fm_ex e, FILE *f)
 {
     if (e < 0 || e >= x->n) {

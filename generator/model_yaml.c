@@ -289,12 +289,13 @@ static int read_inertia(mreader *r, yaml_node_t *n, ybody *b)
                                        NULL};
     if (fm_ymap_check(&r->doc, n, keys, r->err))
         return -1;
+    // the moments are required, the products default to zero
     for (int i = 0; i < 6; i++) {
-        int r_ = i < 3 ? need_num(r, n, keys[i], -INFINITY, INFINITY,
+        int rc = i < 3 ? need_num(r, n, keys[i], -INFINITY, INFINITY,
                                   &b->inertia[i])
                        : opt_num(r, n, keys[i], -INFINITY, INFINITY,
                                  &b->inertia[i]);
-        if (r_)
+        if (rc)
             return -1;
     }
     const char *why;

@@ -102,8 +102,12 @@ int fm_topo_rigid(const fm_topo *t, fm_topo *out, fm_error *err)
     out->pose = calloc(t->npose ? t->npose : 1, sizeof *out->pose);
     if (!out->body || !out->param || !out->pose)
         goto oom;
-    memcpy(out->body, t->body, t->nbody * sizeof *out->body);
-    memcpy(out->param, t->param, t->nparam * sizeof *out->param);
+    // memcpy from NULL is undefined even for 0 bytes (a model may have no
+    // parameter)
+    if (t->nbody)
+        memcpy(out->body, t->body, t->nbody * sizeof *out->body);
+    if (t->nparam)
+        memcpy(out->param, t->param, t->nparam * sizeof *out->param);
     out->nbody = t->nbody;
     out->nparam = t->nparam;
 

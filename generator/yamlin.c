@@ -15,6 +15,9 @@
 #include "topo.h"
 #include "yamlin.h"
 
+#define FM_YAML_MAX_DEPTH 256           /* [ and { nesting               */
+#define FM_YAML_MAX_BYTES (64 << 20)    /* no input file is this large   */
+
 //---- positions and messages ----
 
 int fm_yline(const yaml_node_t *n)
@@ -79,34 +82,122 @@ static int same_scalar(const yaml_node_t *a, const yaml_node_t *b)
                   a->data.scalar.length) == 0;
 }
 
+// a mapping key and its pair index, sorted to find duplicates
+typedef struct keyref {
+    const yaml_node_t *k;
+    int i;
+} keyref;
+
+static int keyref_cmp(const void *pa, const void *pb)
+{
+    const keyref *a = pa, *b = pb;
+    size_t la = a->k->data.scalar.length, lb = b->k->data.scalar.length;
+    int c = memcmp(a->k->data.scalar.value, b->k->data.scalar.value,
+                   la < lb ? la : lb);
+    if (c == 0)
+        c = (la > lb) - (la < lb);
+    return c ? c : a->i - b->i;
+}
+
+// the first key of mapping n (in file order) that repeats an earlier one,
+// with that earlier one; sorting keeps a mapping of many keys cheap
+static int find_duplicate(yaml_document_t *doc, yaml_node_t *n, keyref *ref,
+                          const yaml_node_t **dup, const yaml_node_t **first)
+{
+    yaml_node_pair_t *p0 = n->data.mapping.pairs.start;
+    int np = (int)(n->data.mapping.pairs.top - p0);
+    for (int i = 0; i < np; i++) {
+        ref[i].k = yaml_document_get_node(doc, p0[i].key);
+        ref[i].i = i;
+    }
+    qsort(ref, np, sizeof *ref, keyref_cmp);
+    int best = np;
+    for (int i = 1; i < np; i++) {
+        // within a run of equal keys the first two are the earliest pair
+        if (same_scalar(ref[i].k, ref[i - 1].k) &&
+            (i < 2 || !same_scalar(ref[i - 1].k, ref[i - 2].k)) &&
+            ref[i].i < best) {
+            best = ref[i].i;
+            *dup = ref[i].k;
+            *first = ref[i - 1].k;
+        }
+    }
+    return best < np;
+}
+
 // every mapping in the document: scalar keys, none twice.  A linear pass
 // over libyaml's node table rather than a walk of the graph, so aliases can
 // neither loop nor multiply the work.
 static int check_keys(fm_ydoc *d, fm_error *err)
 {
     yaml_document_t *doc = &d->doc;
-    for (yaml_node_t *n = doc->nodes.start; n < doc->nodes.top; n++) {
+    size_t cap = 0;
+    keyref *ref = NULL;
+    int rc = 0;
+    for (yaml_node_t *n = doc->nodes.start; n < doc->nodes.top && !rc; n++) {
         if (n->type != YAML_MAPPING_NODE)
             continue;
         yaml_node_pair_t *p0 = n->data.mapping.pairs.start;
-        int np = (int)(n->data.mapping.pairs.top - p0);
-        for (int i = 0; i < np; i++) {
-            yaml_node_t *ki = yaml_document_get_node(doc, p0[i].key);
-            if (!key_is_scalar(ki))
-                return fm_yerr(d, ki, err, "a mapping key must be a plain "
-                               "name, not %s", node_kind(ki));
-            for (int j = 0; j < i; j++) {
-                yaml_node_t *kj = yaml_document_get_node(doc, p0[j].key);
-                if (same_scalar(ki, kj)) {
-                    char q[96];
-                    quote_scalar(ki, q, sizeof q);
-                    return fm_yerr(d, ki, err, "duplicate key %s (first at "
-                                   "line %d, column %d)", q, fm_yline(kj),
-                                   fm_ycol(kj));
-                }
+        size_t np = (size_t)(n->data.mapping.pairs.top - p0);
+        for (size_t i = 0; i < np && !rc; i++) {
+            yaml_node_t *k = yaml_document_get_node(doc, p0[i].key);
+            if (!key_is_scalar(k))
+                rc = fm_yerr(d, k, err, "a mapping key must be a plain "
+                             "name, not %s", node_kind(k));
+        }
+        if (rc || np < 2)
+            continue;
+        if (np > cap) {
+            keyref *nr = realloc(ref, np * sizeof *nr);
+            if (!nr) {
+                fm_error_set(err, FM_FAIL, "%s: out of memory", d->path);
+                rc = -1;
+                break;
             }
+            ref = nr;
+            cap = np;
+        }
+        const yaml_node_t *dup = NULL, *first = NULL;
+        if (find_duplicate(doc, n, ref, &dup, &first)) {
+            char q[96];
+            quote_scalar(dup, q, sizeof q);
+            rc = fm_yerr(d, dup, err, "duplicate key %s (first at line %d, "
+                         "column %d)", q, fm_yline(first), fm_ycol(first));
         }
     }
+    free(ref);
+    return rc;
+}
+
+// libyaml's scanner is quadratic in the depth of flow collections ([ {):
+// refuse absurd nesting before it starts.  Brackets inside strings count
+// too, which only errs on the safe side far beyond any real file.
+static int check_size_and_depth(fm_ydoc *d, FILE *f, fm_error *err)
+{
+    long size = 0;
+    int depth = 0, line = 1, col = 0, c;
+    while ((c = getc(f)) != EOF) {
+        size++;
+        col++;
+        if (c == '\n') {
+            line++;
+            col = 0;
+        } else if (c == '[' || c == '{') {
+            if (++depth > FM_YAML_MAX_DEPTH) {
+                fm_error_at(err, d->path, line, col, "nesting deeper than "
+                            "%d levels", FM_YAML_MAX_DEPTH);
+                return -1;
+            }
+        } else if ((c == ']' || c == '}') && depth > 0) {
+            depth--;
+        }
+        if (size > FM_YAML_MAX_BYTES) {
+            fm_error_set(err, FM_BADINPUT, "%s: larger than %d MB", d->path,
+                         FM_YAML_MAX_BYTES >> 20);
+            return -1;
+        }
+    }
+    rewind(f);
     return 0;
 }
 
@@ -147,6 +238,10 @@ int fm_ydoc_load(fm_ydoc *d, const char *path, fm_error *err)
     if (!f) {
         fm_error_set(err, FM_BADINPUT, "%s: cannot open: %s", path,
                      strerror(errno));
+        return -1;
+    }
+    if (check_size_and_depth(d, f, err)) {
+        fclose(f);
         return -1;
     }
     yaml_parser_t p;

@@ -36,4 +36,4 @@ simulation:
   step: 1            # deg of spindle rotation per time step
   slice: 0.05        # mm, axial slice height
   bins: 180          # chip-memory angles per revolution
-  removal_every: 90  # steps between stock updates
+  removal_every: 360 # steps between stock updates

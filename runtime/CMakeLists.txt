@@ -1,10 +1,17 @@
 # fmrt: everything after generation.  One folder per stage:
-#   io/    atomic output files, JSON
+#   io/    errors, atomic output files, JSON (library fmio)
 #   load/  compile generated code (libtcc, or the system compiler) -> fm_model
 #   mill/  dexel workpiece, cutting forces, machined-surface error
 #   cli/   the `flexmill` executable and its subcommands
+# io/ is the base layer (errors, atomic files, JSON): library fmio, used by
+# the generator as well
+file(GLOB FMIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.c)
+add_library(fmio STATIC ${FMIO_SOURCES})
+target_include_directories(fmio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                       ${CMAKE_CURRENT_SOURCE_DIR}/io)
+target_link_libraries(fmio PUBLIC m)
+
 file(GLOB FMRT_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/io/*.c
      ${CMAKE_CURRENT_SOURCE_DIR}/load/*.c
      ${CMAKE_CURRENT_SOURCE_DIR}/mill/*.c)
 add_library(fmrt STATIC ${FMRT_SOURCES})

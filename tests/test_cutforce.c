@@ -317,10 +317,6 @@ static void check_inst(const scenario *sc)
         double d0 = F[3 * i] - ref[i][0], d1 = F[3 * i + 1] - ref[i][1],
                d2 = F[3 * i + 2] - ref[i][2];
         worst = fmax(worst, sqrt(d0 * d0 + d1 * d1 + d2 * d2));
-        if (getenv("FM_DEBUG"))
-            print_message("%4d %9.3f %9.3f %9.3f | %9.3f %9.3f %9.3f\n", i,
-                          F[3 * i], F[3 * i + 1], F[3 * i + 2], ref[i][0],
-                          ref[i][1], ref[i][2]);
     }
     print_message("N=%d beta=%g fz=%g ae=%g %s dz=%g: peak %.2f N, worst "
                   "instantaneous error %.3f N (%.2f%%)\n", sc->teeth,
@@ -344,6 +340,105 @@ static void test_instantaneous(void **state)
         check_inst(&s[i]);
 }
 
+//---- a vibrating tool: the regenerative chip ----
+
+/* Slotting while the tool vibrates along the feed, v(t) = a sin(w t), as
+ * a flexible robot would: the chip of a tooth at angle psi is
+ *     h = (f_z + dv) sin(psi),  dv = v(t) - v(t - T),
+ * T the tooth period (the previous tooth swept psi exactly T earlier):
+ * +-50% here, and h > 0 on (0, pi) still.  (Across the feed a vibration
+ * moves the zeros of h off the walls, where a tooth inside the previous
+ * envelope leaves an older surface to the next: multiple regeneration,
+ * which the model keeps and no closed form does; the edge force, all or
+ * nothing at h = 0, makes that visible.)  Reference: the chip integrated
+ * over the helix by Simpson's rule. */
+static void vib(double t, double v[2])
+{
+    v[0] = 30e-6 * sin(2 * M_PI * 250 * t);
+    v[1] = 0;
+}
+
+static void vib_ref(const coefs *k, int N, double ap, double kb, double phi,
+                    double omega, double F[3])
+{
+    double v0[2], v1[2], T = 2 * M_PI / N / omega, t = phi / omega;
+    vib(t, v0);
+    vib(t - T, v1);
+    double A = k->c + v0[0] - v1[0], B = v0[1] - v1[1];
+    int n = 20000;
+    memset(F, 0, 3 * sizeof *F);
+    for (int j = 0; j < N; j++) {
+        for (int i = 0; i <= n; i++) {
+            double z = ap * i / n, w = i == 0 || i == n ? 1 : i % 2 ? 4 : 2;
+            double p = phi + j * 2 * M_PI / N - kb * z;
+            double h = A * sin(p) + B * cos(p);
+            if (h <= 0)
+                continue;
+            double ft = k->kc[0] * h + k->ke[0], fr = k->kc[1] * h + k->ke[1];
+            double f[3] = {-ft * cos(p) - fr * sin(p), ft * sin(p) - fr * cos(p),
+                           -(k->kc[2] * h + k->ke[2])};
+            for (int c = 0; c < 3; c++)
+                F[c] += w * f[c] * ap / n / 3;
+        }
+    }
+}
+
+static void test_vibrating_tool(void **state)
+{
+    (void)state;
+    const double R = D / 2, ap = 2e-3, W = 2e-3, x1 = 15e-3;
+    const int N = 2, per_rev = 360, settle = 4 * per_rev;
+    scenario sc = {N, 30, 0.10, 2, 10, 1, 1, 0.05};
+    double lo[3] = {0, -R - W, -1e-3}, hi[3] = {40e-3, R + W, ap};
+    fm_error err = {0};
+    fm_stock *st = fm_stock_block(lo, hi, 0.1e-3, &err);
+    assert_non_null(st);
+    for (double x = -R - 2e-3; x < x1 - 1e-9; x += 1e-3) {
+        fm_cyl a = {{x, 0, 0}, {0, 0, 1}, R, 10e-3}, b = a;
+        b.tip[0] = fmin(x + 1e-3, x1);
+        fm_stock_cut(st, &a, &b);
+    }
+    fm_mill_cfg cfg;
+    fm_mill_cfg_defaults(&cfg);
+    cfg.tool = (fm_tool){D, 30 * M_PI / 180, 10e-3, N};
+    al7075(&cfg.mat);
+    fm_mill *m = fm_mill_new(&cfg, st, &err);
+    assert_non_null(m);
+    coefs c = coefs_of(&sc);
+    double omega = 11250 * 2 * M_PI / 60, step = M_PI / 180;
+    double adv = sc.feed_mm * 1e-3 * N / (2 * M_PI);
+    double kb = 2 * tan(30 * M_PI / 180) / D, peak = 0, worst = 0, dmax = 0;
+    for (int i = 0; i < settle + per_rev; i++) {
+        double phi = i * step, v[2];
+        vib(phi / omega, v);
+        double pose[12] = {x1 + adv * phi + v[0], v[1], 0, 0, -1, 0, 1, 0, 0,
+                           0, 0, 1};
+        fm_mill_out o;
+        fm_mill_step(m, pose, phi, &o);
+        if (i < settle)
+            continue;
+        double ref[3], ref0[3], d = 0;
+        vib_ref(&c, N, ap, kb, phi, omega, ref);
+        chip_geom none = {R, 0, 0};
+        inst_force(&c, &none, N, ap, kb, 0, M_PI, phi, ref0);
+        for (int k = 0; k < 3; k++) {
+            d += (o.force[k] - ref[k]) * (o.force[k] - ref[k]);
+            dmax = fmax(dmax, fabs(ref[k] - ref0[k]));
+        }
+        worst = fmax(worst, sqrt(d));
+        peak = fmax(peak, sqrt(ref[0] * ref[0] + ref[1] * ref[1] +
+                               ref[2] * ref[2]));
+    }
+    print_message("vibrating tool (30 um along the feed, 250 Hz): peak %.1f N, the "
+                  "vibration changes the force by up to %.1f N, worst error "
+                  "%.3f N (%.2f%%)\n", peak, dmax, worst, 100 * worst / peak);
+    // the vibration must matter, and the model must follow it
+    assert_true(dmax > 0.1 * peak);
+    assert_true(worst <= 0.01 * peak);
+    fm_mill_free(m);
+    fm_stock_free(st);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -351,6 +446,7 @@ int main(void)
         cmocka_unit_test(test_mean_up),
         cmocka_unit_test(test_mean_slot),
         cmocka_unit_test(test_instantaneous),
+        cmocka_unit_test(test_vibrating_tool),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -3,6 +3,7 @@
 #include "fmtest.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -192,6 +193,22 @@ static void mk_fixed_root(fm_topo *t)
     t->gravity[0] = 2;
 }
 
+// two trees from the world: a second arm (prismatic, then revolute about
+// a skewed axis) carries the TCP, so that it lives in the second root frame
+static void mk_forest(fm_topo *t)
+{
+    static const double ax[3] = {0.3, -0.5, 0.8}, xy[3] = {1, 1, 0};
+    fm_tb_tree(t);
+    double o[3] = {1, 0.5, 0.2}, r[3] = {0.2, -0.1, 0.4}, c[3] = {0.1, 0, 0};
+    double in[6] = {0.02, 0.03, 0.04, 0.001, -0.002, 0.003};
+    int a = fm_tb_add(t, -1, FM_JOINT_PRISMATIC, o, r, xy);
+    fm_tb_mass(t, a, 3, c, in);
+    int b = fm_tb_add(t, a, FM_JOINT_REVOLUTE, c, NULL, ax);
+    fm_tb_mass(t, b, 2, c, in);
+    t->tcp_body = b;
+    t->tcp_xyz[1] = 0.3;
+}
+
 static const struct {
     const char *name;
     maker make;
@@ -199,7 +216,7 @@ static const struct {
     {"pendulum", mk_pendulum}, {"double", mk_double}, {"tool", mk_tool},
     {"dh7", mk_dh},            {"skew6", mk_skew},    {"tree", mk_tree},
     {"triaxial", mk_tri},      {"merged", mk_merged}, {"payload", mk_payload},
-    {"tilted", mk_fixed_root},
+    {"tilted", mk_fixed_root}, {"forest", mk_forest},
 };
 #define NMODELS (int)(sizeof models / sizeof models[0])
 
@@ -246,6 +263,70 @@ static void test_oracle(void **state)
         free(p);
         fm_oracle_free(&o);
         fx_free(&f);
+    }
+}
+
+// the shipped models, read from YAML, at random states and parameters
+static void test_shipped_models(void **state)
+{
+    (void)state;
+    static const char *const files[] = {"models/tx200.yaml",
+                                        "models/toolmass.yaml",
+                                        "models/planar2r_flex.yaml",
+                                        "models/chain40.yaml"};
+    for (int mi = 0; mi < 4; mi++) {
+        FILE *fp = fopen(fm_test_src(files[mi]), "r");
+        if (!fp) {
+            printf("%s not there: not checked\n", files[mi]);
+            continue;
+        }
+        fclose(fp);
+        for (int rigid = 0; rigid < 2; rigid++) {
+            fx f = {0};
+            fm_topo full;
+            fm_error err = {0};
+            int rc = fm_topo_read_yaml(fm_test_src(files[mi]), &full, &err);
+            if (rc)
+                print_error("%s\n", err.msg);
+            assert_int_equal(rc, 0);
+            if (rigid) {
+                assert_int_equal(fm_topo_rigid(&full, &f.t, &err), 0);
+                fm_topo_free(&full);
+            } else {
+                f.t = full;
+            }
+            fx_build(&f);
+            fm_oracle o;
+            assert_int_equal(fm_oracle_init(&o, &f.t), 0);
+            int n = f.d.ndof;
+            double *q = calloc(n, sizeof *q), *qd = calloc(n, sizeof *qd);
+            double *p = calloc(f.t.nparam + 1, sizeof *p);
+            uint64_t s = 1000 + mi;
+            for (int it = 0; it < 2; it++) {
+                rand_state(&s, n, q, qd);
+                for (int i = 0; i < f.t.nparam; i++)
+                    p[i] = f.p[i] * fm_test_rand(&s, 0.5, 2);
+                fm_oracle_eval(&o, &f.t, q, qd, p);
+                for (int k = 0; k < FM_NQUANT; k++) {
+                    double *v = calloc(o.nout[k] + 1, sizeof *v);
+                    ev(&f, k, q, qd, p, v);
+                    double scale = fmax(max_abs(o.out[k], o.nout[k]), 1e-4);
+                    for (int i = 0; i < o.nout[k]; i++) {
+                        if (!(fabs(v[i] - o.out[k][i]) <= 1e-10 * scale))
+                            print_error("%s%s, %s[%d]\n", files[mi],
+                                        rigid ? " (rigid)" : "",
+                                        fm_quantity_name[k], i);
+                        assert_close(v[i], o.out[k][i], 1e-10, scale);
+                    }
+                    free(v);
+                }
+            }
+            free(q);
+            free(qd);
+            free(p);
+            fm_oracle_free(&o);
+            fx_free(&f);
+        }
     }
 }
 
@@ -543,6 +624,42 @@ static void test_structure(void **state)
     fx_free(&c);
 }
 
+// no DOF at all: a welded body, a TCP on it, nothing symbolic
+static void test_no_dof(void **state)
+{
+    (void)state;
+    fx f = {0};
+    fm_tb_init(&f.t, "welded");
+    double o[3] = {0.1, 0.2, 0.3}, r[3] = {0.5, 0, 0}, c[3] = {0, 0, 0.1};
+    int b = fm_tb_add(&f.t, -1, FM_JOINT_FIXED, o, r, NULL);
+    fm_tb_mass(&f.t, b, 4, c, NULL);
+    f.t.tcp_body = b;
+    fx_build(&f);
+    assert_int_equal(f.d.ndof, 0);
+    assert_int_equal(f.d.nbody, 1);
+    fm_oracle or;
+    assert_int_equal(fm_oracle_init(&or, &f.t), 0);
+    fm_oracle_eval(&or, &f.t, NULL, NULL, NULL);
+    double pose[12], com[3];
+    ev(&f, FM_TCP_POSE, NULL, NULL, NULL, pose);
+    ev(&f, FM_COM, NULL, NULL, NULL, com);
+    for (int i = 0; i < 12; i++) {
+        assert_true(fm_ex_is_const(f.d.pool, f.d.out[FM_TCP_POSE][i], NULL));
+        assert_close(pose[i], or.out[FM_TCP_POSE][i], 1e-15, 1e-15);
+    }
+    for (int i = 0; i < 3; i++)
+        assert_close(com[i], or.out[FM_COM][i], 1e-15, 1e-15);
+    fm_oracle_free(&or);
+    fx_free(&f);
+
+    fx e = {0};
+    fm_tb_init(&e.t, "empty");
+    fx_build(&e);
+    assert_int_equal(e.d.ndof, 0);
+    assert_int_equal(e.d.nout[FM_COM], 0);
+    fx_free(&e);
+}
+
 static void test_bad_topology(void **state)
 {
     (void)state;
@@ -560,6 +677,16 @@ static void test_bad_topology(void **state)
     assert_int_equal(fm_dyn_build(&t, &d, &err), -1);
     assert_non_null(strstr(err.msg, "axis"));
     t.body[2].axis[2] = 1;
+    t.body[1].inertia[4] = NAN;
+    err = (fm_error){0};
+    assert_int_equal(fm_dyn_build(&t, &d, &err), -1);
+    assert_non_null(strstr(err.msg, "finite"));
+    t.body[1].inertia[4] = 0;
+    t.body[0].mass = -1;
+    err = (fm_error){0};
+    assert_int_equal(fm_dyn_build(&t, &d, &err), -1);
+    assert_non_null(strstr(err.msg, "negative"));
+    t.body[0].mass = 1;
     t.tcp_body = 7;
     err = (fm_error){0};
     assert_int_equal(fm_dyn_build(&t, &d, &err), -1);
@@ -573,6 +700,7 @@ int main(void)
         cmocka_unit_test(test_double_pendulum),
         cmocka_unit_test(test_tool_mass),
         cmocka_unit_test(test_oracle),
+        cmocka_unit_test(test_shipped_models),
         cmocka_unit_test(test_skew),
         cmocka_unit_test(test_jacobian_fd),
         cmocka_unit_test(test_gravity_potential),
@@ -580,6 +708,7 @@ int main(void)
         cmocka_unit_test(test_massless_frames),
         cmocka_unit_test(test_mass_param),
         cmocka_unit_test(test_structure),
+        cmocka_unit_test(test_no_dof),
         cmocka_unit_test(test_bad_topology),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

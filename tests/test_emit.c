@@ -194,6 +194,9 @@ static void test_chunks(void **state)
     assert_true(c3.nchunk[FM_MASS] > 3);
     assert_true(c3.nwork > 0);
     assert_non_null(strstr(c3.c_src, "tm_mass_1(q, qd, p, out, w);"));
+    assert_null(strstr(c1.c_src, "w["));           // one chunk: no work array
+    assert_non_null(strstr(c3.c_src, " = w["));    // a value loaded by name
+    assert_int_equal(c1.nwork, 0);
     // chunking moves statements around but emits the same operations
     for (int k = 0; k < FM_NQUANT; k++) {
         assert_int_equal(c1.nstmt[k], c3.nstmt[k]);

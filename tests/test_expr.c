@@ -176,6 +176,25 @@ static void test_fold(void **state)
     assert_int_equal(fm_ex_mul(x, fm_ex_mul(x, c2, q), fm_ex_mul(x, c3, r)),
                      fm_ex_mul(x, fm_ex_const(x, 6), fm_ex_mul(x, q, r)));
     assert_int_equal(fm_ex_add(x, q, q), fm_ex_mul(x, c2, q));
+    // like terms collect, also through negation
+    fm_ex five_q = fm_ex_mul(x, fm_ex_const(x, 5), q);
+    assert_int_equal(fm_ex_add(x, fm_ex_mul(x, c2, q), fm_ex_mul(x, c3, q)),
+                     five_q);
+    assert_int_equal(fm_ex_add(x, q, fm_ex_mul(x, fm_ex_const(x, 4), q)),
+                     five_q);
+    assert_int_equal(fm_ex_sub(x, fm_ex_mul(x, fm_ex_const(x, 8), q),
+                               fm_ex_mul(x, c3, q)), five_q);
+    assert_true(fm_ex_is_zero(x, fm_ex_sub(x, five_q, five_q)));
+    // c sin^2 + c cos^2 = c, for the same argument only
+    fm_ex s = fm_ex_sin(x, q), co = fm_ex_cos(x, q), cr = fm_ex_cos(x, r);
+    fm_ex s2 = fm_ex_mul(x, s, s), co2 = fm_ex_mul(x, co, co);
+    assert_true(is_const_value(x, fm_ex_add(x, s2, co2), 1));
+    assert_true(is_const_value(x, fm_ex_add(x, fm_ex_mul(x, c3, co2),
+                                            fm_ex_mul(x, c3, s2)), 3));
+    assert_false(fm_ex_is_const(x, fm_ex_add(x, fm_ex_mul(x, c2, co2),
+                                             fm_ex_mul(x, c3, s2)), NULL));
+    assert_false(fm_ex_is_const(x, fm_ex_add(x, s2, fm_ex_mul(x, cr, cr)),
+                                NULL));
     // exact reciprocals become products, others stay divisions
     assert_int_equal(fm_ex_div(x, q, fm_ex_const(x, 4)),
                      fm_ex_mul(x, fm_ex_const(x, 0.25), q));

@@ -11,14 +11,19 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include "emit.h"
 #include "load.h"
 #include "topo.h"
 #include "topo_build.h"
 
 // one cache directory for the whole run: every cc compile costs seconds
 static char cache[256];
+// the largest model (all quantities) whose cc build the test compiles:
+// tx200 (40 DOF, ~30k ops, ~5 s of gcc) yes, chain40 (~60k ops) no
+enum { CC_OPS_BUDGET = 40000 };
 
 //---- hand-written kernels ----
 
@@ -92,8 +97,13 @@ static void test_broken_source(void **state)
         " double *out, double *w) { out[0] = sin(q[0]); }\n",
         // compiles, but lacks the kernels
         "#include <math.h>\nvoid bad_other(void) {}\n",
+        // compiles, but calls a function that exists nowhere
+        "double fm_nowhere(double);\nvoid bad_mass(const double *q, "
+        "const double *qd, const double *p, double *out, double *w)"
+        " { out[0] = fm_nowhere(q[0]); }\n",
     };
-    for (int i = 0; i < 3; i++) {
+    enum { NBAD = sizeof bad / sizeof bad[0] };
+    for (int i = 0; i < NBAD; i++) {
         fm_kernel fn[FM_NQUANT];
         void *code = (void *)1;
         fm_error err = {0};
@@ -108,9 +118,11 @@ static void test_broken_source(void **state)
             assert_non_null(strstr(err.msg, "sin"));
         if (i == 2)
             assert_non_null(strstr(err.msg, "bad_mass"));
+        if (i == 3)
+            assert_non_null(strstr(err.msg, "fm_nowhere"));
     }
-    // the system compiler: the same three
-    for (int i = 0; i < 3; i++) {
+    // the system compiler: the same
+    for (int i = 0; i < NBAD; i++) {
         fm_kernel fn[FM_NQUANT];
         void *code = (void *)1;
         fm_error err = {0};
@@ -118,7 +130,8 @@ static void test_broken_source(void **state)
                                        NULL, NULL, 0, &err), FM_FAIL);
         assert_null(code);
         assert_int_equal(err.code, FM_FAIL);
-        assert_non_null(strstr(err.msg, i == 2 ? "bad_mass" : "error"));
+        assert_non_null(strstr(err.msg, i == 2 ? "bad_mass"
+                                      : i == 3 ? "fm_nowhere" : "error"));
         if (i == 1)
             assert_non_null(strstr(err.msg, "sin"));
     }
@@ -167,6 +180,76 @@ static void test_cc_cache_reused(void **state)
     fm_compiled_free(FM_BACKEND_CC, code);
 }
 
+// two processes building the same new key at once both succeed, and leave
+// one complete object that a third load finds
+static void test_cc_concurrent(void **state)
+{
+    (void)state;
+    char src[sizeof hand_src + 64];
+    snprintf(src, sizeof src, "%s/* concurrency test %d */\n", hand_src,
+             getpid());
+    pid_t pid[2];
+    for (int c = 0; c < 2; c++) {
+        pid[c] = fork();
+        assert_true(pid[c] >= 0);
+        if (pid[c] == 0) {
+            fm_kernel fn[FM_NQUANT];
+            void *code;
+            fm_error err = {0};
+            int rc = fm_compile_cc(src, "hand", cache, 0, fn, &code, NULL,
+                                   NULL, 0, &err);
+            double q[2] = {0.5, 0.25}, p[1] = {1}, out[12], w[8];
+            if (rc == FM_OK)
+                fn[FM_MASS](q, NULL, p, out, w);
+            _exit(rc == FM_OK && out[1] == sin(0.5) * cos(0.5) ? 0 : 1);
+        }
+    }
+    for (int c = 0; c < 2; c++) {
+        int status;
+        assert_int_equal(waitpid(pid[c], &status, 0), pid[c]);
+        assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    }
+    fm_kernel fn[FM_NQUANT];
+    void *code;
+    int built = -1;
+    fm_error err = {0};
+    assert_int_equal(fm_compile_cc(src, "hand", cache, 0, fn, &code, &built,
+                                   NULL, 0, &err), FM_OK);
+    assert_int_equal(built, 0);
+    fm_compiled_free(FM_BACKEND_CC, code);
+}
+
+// a C file that includes its own header compiles from memory: the header
+// is put in place of the #include line; a self-contained one is unchanged
+static void test_code_source(void **state)
+{
+    (void)state;
+    fm_code c;
+    memset(&c, 0, sizeof c);
+    snprintf(c.prefix, sizeof c.prefix, "hand");
+    c.h_src = "#include <math.h>\n#define HAND_OFFSET 0.5\n";
+    c.c_src = "/* hand.c */\n#include \"hand.h\"\n"
+              "void hand_mass(const double *q, const double *qd, "
+              "const double *p, double *out, double *w)\n"
+              "{ (void)qd; (void)p; (void)w; out[0] = sin(q[0]) + HAND_OFFSET; }\n";
+    fm_error err = {0};
+    char *src = fm_code_source(&c, &err);
+    assert_non_null(src);
+    assert_null(strstr(src, "#include \"hand.h\""));
+    assert_non_null(strstr(src, "#define HAND_OFFSET 0.5\n"));
+    assert_true(!strncmp(src, "/* hand.c */\n#include <math.h>\n", 30));
+    // it compiles, up to the kernels it lacks
+    fm_kernel fn[FM_NQUANT];
+    void *code;
+    assert_int_equal(fm_compile_tcc(src, "hand", fn, &code, &err), FM_FAIL);
+    assert_non_null(strstr(err.msg, "no function hand_h"));
+    free(src);
+    c.c_src = (char *)hand_src;
+    src = fm_code_source(&c, &err);
+    assert_string_equal(src, hand_src);
+    free(src);
+}
+
 // compiling and freeing many times leaks nothing (checked by ASan/valgrind)
 static void test_reload(void **state)
 {
@@ -201,7 +284,22 @@ static void check_backends_agree(const fm_topo *t, const char *what)
     fm_error err = {0};
     fm_load_opts ot = {FM_BACKEND_TCC, NULL, 0}, oc = {FM_BACKEND_CC, cache, 0};
     fm_model *mt = fm_model_build(t, &ot, NULL, &err);
-    fm_model *mc = mt ? fm_model_build(t, &oc, NULL, &err) : NULL;
+    if (!mt)
+        fprintf(stderr, "%s: %s\n", what, err.msg);
+    assert_non_null(mt);
+    long ops = 0;
+    for (int k = 0; k < FM_NQUANT; k++) {
+        const fm_ops *o = &mt->flex.ops[k];
+        ops += o->add + o->mul + o->div + o->trig + o->other;
+    }
+    if (ops > CC_OPS_BUDGET) {
+        // gcc -O2 needs ~10 s per variant here; bench.sh times it instead
+        fprintf(stderr, "%s: %ld ops, cc build not compared (budget %d)\n",
+                what, ops, CC_OPS_BUDGET);
+        fm_model_free(mt);
+        return;
+    }
+    fm_model *mc = fm_model_build(t, &oc, NULL, &err);
     if (!mc)
         fprintf(stderr, "%s: %s\n", what, err.msg);
     assert_non_null(mc);
@@ -379,6 +477,8 @@ int main(void)
         cmocka_unit_test(test_hand_backends_agree),
         cmocka_unit_test(test_broken_source),
         cmocka_unit_test(test_cc_cache_reused),
+        cmocka_unit_test(test_cc_concurrent),
+        cmocka_unit_test(test_code_source),
         cmocka_unit_test(test_reload),
         cmocka_unit_test(test_models_backends_agree),
         cmocka_unit_test(test_model_cc_cache_hit),

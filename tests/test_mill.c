@@ -4,6 +4,7 @@
 #include "fmtest.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -84,16 +85,50 @@ static void test_offset_moves_wall(void **state)
     run(&j, &r, NULL);
     fm_stock_diff d;
     fm_error err = {0};
-    assert_int_equal(fm_stock_compare(r.stock, r.ideal, &d, NULL, &err), 0);
+    char path[1024];
+    snprintf(path, sizeof path, "%s/dev.csv", fm_test_tmpdir());
+    FILE *f = fopen(path, "w+");
+    assert_non_null(f);
+    assert_int_equal(fm_stock_compare(r.stock, r.ideal, &d, f, &err), 0);
     print_message("face -x: %d points, mean %.4g mm, max |d| %.4g mm; "
                   "floor +z mean %.3g mm\n", d.face[0].n,
                   d.face[0].mean * 1e3, d.face[0].max_abs * 1e3,
                   d.face[5].mean * 1e3);
-    assert_true(d.face[0].n > 100);
-    assert_close(d.face[0].mean, -delta, 1e-6, 0);
+    // the face summaries mix the moved wall with untouched block faces of
+    // the same orientation: the x-rays through the cut (a_p of the 5 mm
+    // high block) each see -delta, the others 0
     assert_close(d.face[0].max_abs, delta, 1e-6, 0);
-    // the floor and the far side of the block are where they should be
-    assert_true(fabs(d.face[5].mean) < 1e-9 && d.face[1].max_abs < 1e-9);
+    assert_close(d.face[0].mean, -delta * 2.0 / 5.0, 1e-6, 0);
+    assert_true(d.face[1].max_abs < 1e-9 && d.face[2].max_abs < 1e-9 &&
+                d.face[3].max_abs < 1e-9 && d.face[4].max_abs < 1e-9);
+    // per boundary point: every x-ray in the cut ends delta further at
+    // x = 5 mm; the only z-rays that changed are the column between the
+    // two walls (x cell 50), whose top went down by a_p
+    rewind(f);
+    char line[256];
+    long nx = 0, nz = 0, other = 0;
+    while (fgets(line, sizeof line, f)) {
+        char axis;
+        int i, jj;
+        double si, sa, dev;
+        assert_int_equal(sscanf(line, "%c,%d,%d,%lf,%lf,%lf", &axis, &i,
+                                &jj, &si, &sa, &dev), 6);
+        if (fabs(dev) < 1e-12)
+            continue;
+        if (axis == 'x' && fabs(si - 5e-3) < 1e-9 && fabs(dev + delta) < 1e-9)
+            nx++;
+        else if (axis == 'z' && i == 50 && fabs(si) < 1e-12 &&
+                 fabs(dev + 2e-3) < 1e-9) /* x cell 50: 5 to 5.1 mm */
+            nz++;
+        else
+            other++;
+    }
+    fclose(f);
+    print_message("%ld x-rays moved by -delta, %ld z-rays by -a_p, %ld "
+                  "others\n", nx, nz, other);
+    assert_int_equal(nx, 300 * 20); /* y cells x cut-depth cells */
+    assert_int_equal(nz, 300);
+    assert_int_equal(other, 0);
     // and the extra volume is the slab a_p delta L
     assert_close(r.vol_removed - r.vol_ideal_removed, 2e-3 * delta * 30e-3,
                  0.01, 0);
@@ -186,8 +221,6 @@ static void test_removal_interval(void **state)
     for (long i = 0; i < tr[0].n; i++) {
         peak = fmax(peak, tr[0].f[i]);
         worst = fmax(worst, fabs(tr[0].f[i] - tr[1].f[i]));
-        if (getenv("FM_DEBUG") && fabs(tr[0].f[i] - tr[1].f[i]) > 1e-6)
-            print_message("step %ld: %.4f %.4f\n", i, tr[0].f[i], tr[1].f[i]);
     }
     print_message("removal every 4 vs 360 steps: worst |dF| %.3g N of %.1f "
                   "N\n", worst, peak);

@@ -502,6 +502,75 @@ static void test_segments_general(void **state)
     rmdir(dir);
 }
 
+// end to end through the generated dynamics: the segmented tx200 and the
+// same file without `segments` have the same rigid M and gravity forces,
+// and the flexible model's actuated block equals the rigid model
+static void test_segments_rigid_dynamics(void **state)
+{
+    (void)state;
+    const char *dir = fm_test_tmpdir();
+    char path[512];
+    snprintf(path, sizeof path, "%s/noseg.yaml", dir);
+    FILE *in = fopen(fm_test_src("models/tx200.yaml"), "r");
+    FILE *out = fopen(path, "w");
+    assert_non_null(in);
+    assert_non_null(out);
+    char line[512];
+    while (fgets(line, sizeof line, in))
+        if (!strstr(line, "segments:"))
+            fputs(line, out);
+    fclose(in);
+    fclose(out);
+
+    fm_load_opts opts = {FM_BACKEND_TCC, NULL, 0};
+    fm_error err = {0};
+    fm_model *a = fm_model_load(fm_test_src("models/tx200.yaml"), &opts,
+                                &err);
+    if (!a) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
+    fm_model *b = fm_model_load(path, &opts, &err);
+    assert_non_null(b);
+    assert_int_equal(a->ndof, 40);
+    assert_int_equal(b->ndof, 24);
+    assert_int_equal(a->nact, 6);
+    assert_int_equal(b->nact, 6);
+
+    fm_topo t;
+    load_ok("models/tx200.yaml", &t);
+    const double *q = t.pose[0].q; // milling
+    int nw = a->rigid.nwork > b->rigid.nwork ? a->rigid.nwork
+                                             : b->rigid.nwork;
+    if (a->flex.nwork > nw)
+        nw = a->flex.nwork;
+    double *w = calloc(nw + 1, sizeof *w);
+    double Ma[36], Mb[36], ga[6], gb[6], *Mf = calloc(1600, sizeof *Mf);
+    a->rigid.fn[FM_MASS](q, NULL, a->param_default, Ma, w);
+    b->rigid.fn[FM_MASS](q, NULL, b->param_default, Mb, w);
+    a->rigid.fn[FM_F_GRAVITY](q, NULL, a->param_default, ga, w);
+    b->rigid.fn[FM_F_GRAVITY](q, NULL, b->param_default, gb, w);
+    for (int i = 0; i < 36; i++)
+        assert_close(Ma[i], Mb[i], 1e-12, 1e-9 * Ma[0]);
+    for (int i = 0; i < 6; i++)
+        assert_close(ga[i], gb[i], 1e-12, 1e-9 * fabs(gb[1]));
+    double qf[40] = {0};
+    for (int i = 0; i < 6; i++)
+        qf[a->act_dof[i]] = q[i];
+    a->flex.fn[FM_MASS](qf, NULL, a->param_default, Mf, w);
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++)
+            assert_close(Mf[40 * a->act_dof[i] + a->act_dof[j]],
+                         Ma[6 * i + j], 1e-12, 1e-9 * Ma[0]);
+    free(Mf);
+    free(w);
+    fm_topo_free(&t);
+    fm_model_free(a);
+    fm_model_free(b);
+    unlink(path);
+    rmdir(dir);
+}
+
 static void test_inertia_check(void **state)
 {
     (void)state;
@@ -697,6 +766,7 @@ int main(void)
         cmocka_unit_test(test_rigid_copy),
         cmocka_unit_test(test_segments_preserve_link),
         cmocka_unit_test(test_segments_general),
+        cmocka_unit_test(test_segments_rigid_dynamics),
         cmocka_unit_test(test_inertia_check),
         cmocka_unit_test(test_bad_inputs),
         cmocka_unit_test(test_mutations_never_crash),

@@ -70,7 +70,8 @@ static double slope(const double *x, const double *y, int n)
     return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
 
-static void run_chains(enum fm_tb_chain kind, double *eM, double *eh)
+static void run_chains(enum fm_tb_chain kind, double *eM, double *eh,
+                       long *at40)
 {
     static const int sizes[] = {6, 12, 24, 40, 80};
     enum { NS = sizeof sizes / sizeof sizes[0] };
@@ -87,6 +88,8 @@ static void run_chains(enum fm_tb_chain kind, double *eM, double *eh)
         xs[s] = sizes[s];
         yM[s] = flops(m);
         yh[s] = flops(h);
+        if (sizes[s] == 40)
+            *at40 = flops(m) + flops(h);
         printf("  %3d  M %6ld %6ld %4ld  h %6ld %6ld %4ld  flops %7ld %7ld "
                "%7ld  trig %ld\n", sizes[s], m.add, m.mul, m.neg, h.add, h.mul,
                h.neg, flops(m), flops(h), flops(m) + flops(h), h.trig);
@@ -102,55 +105,65 @@ static void test_exponents(void **state)
 {
     (void)state;
     double eM, eh;
-    run_chains(FM_TB_DH, &eM, &eh);
+    long f40;
+    run_chains(FM_TB_DH, &eM, &eh, &f40);
     assert_true(eM < 2.1);
     assert_true(eh < 1.2);
     // the method's growth, not a lucky constant: M really is quadratic
     assert_true(eM > 1.5);
-    run_chains(FM_TB_SKEW, &eM, &eh);
+    // the 40-DOF budget (design notes: ~20k; 21.8k measured): a guard
+    // against a formulation change that silently costs more
+    assert_true(f40 < 24000);
+    run_chains(FM_TB_SKEW, &eM, &eh, &f40);
     assert_true(eM < 2.1);
     assert_true(eh < 1.2);
 }
 
-// the shipped robot, when its model exists
-static void test_tx200(void **state)
+// flops of M and h of one model's flexible and rigid variants
+static void count_model(const char *rel)
 {
-    (void)state;
-    FILE *f = fopen(fm_test_src("models/tx200.yaml"), "r");
+    FILE *f = fopen(fm_test_src(rel), "r");
     if (!f) {
-        printf("models/tx200.yaml not there yet: skipped\n");
-        skip();
+        printf("%s not there: not counted\n", rel);
+        return;
     }
     fclose(f);
-    fm_topo t;
+    fm_topo t, rig;
     fm_dyn d;
     fm_error err = {0};
-    int rc = fm_topo_read_yaml(fm_test_src("models/tx200.yaml"), &t, &err);
+    int rc = fm_topo_read_yaml(fm_test_src(rel), &t, &err);
     if (rc)
         print_error("%s\n", err.msg);
     assert_int_equal(rc, 0);
-    assert_int_equal(fm_dyn_build(&t, &d, &err), 0);
-    opc m = count_ops(&d, FM_MASS), h = count_ops(&d, FM_H);
-    printf("tx200 (%d DOF): flops M %ld, h %ld, M+h %ld\n", d.ndof, flops(m),
-           flops(h), flops(m) + flops(h));
-    fm_dyn_free(&d);
-    fm_topo rig;
     assert_int_equal(fm_topo_rigid(&t, &rig, &err), 0);
-    assert_int_equal(fm_dyn_build(&rig, &d, &err), 0);
-    m = count_ops(&d, FM_MASS);
-    h = count_ops(&d, FM_H);
-    printf("tx200 rigid (%d DOF): flops M %ld, h %ld, M+h %ld\n", d.ndof,
-           flops(m), flops(h), flops(m) + flops(h));
-    fm_dyn_free(&d);
+    for (int r = 0; r < 2; r++) {
+        assert_int_equal(fm_dyn_build(r ? &rig : &t, &d, &err), 0);
+        opc m = count_ops(&d, FM_MASS), h = count_ops(&d, FM_H);
+        printf("%s%s (%d DOF): flops M %ld, h %ld, M+h %ld\n", rel,
+               r ? " rigid" : "", d.ndof, flops(m), flops(h),
+               flops(m) + flops(h));
+        // the same bound as the chains: at most ~quadratic, with room
+        assert_true(flops(m) < 20L * d.ndof * d.ndof + 200L * d.ndof);
+        assert_true(flops(h) < 400L * d.ndof);
+        fm_dyn_free(&d);
+    }
     fm_topo_free(&rig);
     fm_topo_free(&t);
+}
+
+// the shipped robots, when their models exist
+static void test_shipped(void **state)
+{
+    (void)state;
+    count_model("models/tx200.yaml");
+    count_model("models/chain40.yaml");
 }
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exponents),
-        cmocka_unit_test(test_tx200),
+        cmocka_unit_test(test_shipped),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

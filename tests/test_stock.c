@@ -157,12 +157,14 @@ static void test_slot_volume(void **state)
     fm_stock_cut(s, &a, &b);
     double removed = v0 - fm_stock_volume(s);
     double exact = depth * (M_PI * r * r + 2 * r * len);
-    // only the two half discs are curved across the rays; each family
-    // misplaces at most a band one spacing wide along the stadium outline
+    // the slot's floor and flat walls are on cell faces or exact along
+    // their rays; only the half discs are curved across the rays, and a
+    // family misplaces at most a band one spacing wide along them: the
+    // mean of three well inside a quarter of that (measured: under 1 %)
     double bound = (2 * M_PI * r) * h * depth;
     assert_true(fabs(removed - exact) < bound / 4);
-    // the x- and z-families alone: x-ray ends are exact on the half discs
-    // so only the sampling in y across them errs
+    // a cut that missed the half discs would be off by pi r^2 depth
+    assert_true(M_PI * r * r * depth > 10 * bound / 4);
     fm_stock_free(s);
 }
 
@@ -511,6 +513,11 @@ static void test_queries(void **state)
     assert_close(fm_stock_material_along(s, pe, de, L),
                  (x0 - r - 6 * MM) + (26 * MM - x0 - r), 1e-12, 0);
     assert_true(fm_stock_material_along(s, pe, de, 0) == 0);
+    double bad[3] = {NAN, 0, 0}, zero[3] = {0, 0, 0};
+    assert_true(fm_stock_material_along(s, bad, de, L) == 0);
+    assert_true(fm_stock_material_along(s, pe, bad, L) == 0);
+    assert_true(fm_stock_material_along(s, pe, zero, L) == 0);
+    assert_false(fm_stock_inside(s, bad));
     fm_stock_free(s);
 }
 
@@ -702,6 +709,21 @@ static void test_stl(void **state)
     double outline = edges + 2 * (2 * M_PI * 2 * MM + 2 * 20 * MM) +
                      2 * (2 * M_PI * 2.5 * MM + 6 * MM);
     assert_near(v, fm_stock_volume(s), outline * h * h);
+    fclose(f);
+    // a pipe cannot take the triangle count at the end: an error
+    FILE *p = popen("cat > /dev/null", "w");
+    assert_non_null(p);
+    err.code = 0;
+    assert_int_equal(fm_stock_write_stl(s, p, &err), -1);
+    assert_int_equal(err.code, FM_FAIL);
+    pclose(p);
+    // nothing left: a valid empty STL
+    fm_cyl all = {{10 * MM, 7.5 * MM, -1 * MM}, {0, 0, 1}, 20 * MM, 20 * MM};
+    fm_stock_cut(s, &all, &all);
+    assert_true(fm_stock_volume(s) == 0);
+    f = tmpfile();
+    assert_int_equal(fm_stock_write_stl(s, f, &err), 0);
+    assert_int_equal(ftell(f), 84);
     fclose(f);
     fm_stock_free(s);
 }

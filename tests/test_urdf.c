@@ -282,6 +282,69 @@ static void test_bad_overlay(void **state)
     assert_int_equal(err.code, FM_BADINPUT);
 }
 
+// mutated URDFs and overlays never crash the importer; failures are
+// bad-input messages naming the file
+static void test_mutations_never_crash(void **state)
+{
+    fx *f = *state;
+    static const char alphabet[] = "<>/=\" '\n!-?&;0123456789.eEnamelikjot";
+    char path[600];
+    snprintf(path, sizeof path, "%s/m.urdf", f->dir);
+    FILE *in = fopen(data("tree.urdf"), "rb");
+    assert_non_null(in);
+    char orig[8192];
+    size_t len = fread(orig, 1, sizeof orig, in);
+    fclose(in);
+    char buf[8300];
+    uint64_t s = 7;
+    int nbad = 0;
+    for (int it = 0; it < 300; it++) {
+        memcpy(buf, orig, len);
+        size_t n = len;
+        for (int e = 0; e < 2; e++) {
+            size_t at = (size_t)fm_test_rand(&s, 0, (double)n);
+            int kind = (int)fm_test_rand(&s, 0, 3);
+            if (kind == 0) {
+                buf[at] = alphabet[(int)fm_test_rand(&s, 0,
+                                                     sizeof alphabet - 1)];
+            } else if (kind == 1) {
+                size_t k = 1 + (size_t)fm_test_rand(&s, 0, 8);
+                if (at + k > n)
+                    k = n - at;
+                memmove(buf + at, buf + at + k, n - at - k);
+                n -= k;
+            } else {
+                n = at;
+            }
+        }
+        FILE *o = fopen(path, "wb");
+        fwrite(buf, 1, n, o);
+        fclose(o);
+        fm_error err = {0};
+        if (fm_urdf_import(path, NULL, NULL, f->out, &err) == 0) {
+            fm_topo t;
+            fm_error e2 = {0};
+            // what the importer accepts, the reader accepts too
+            if (fm_topo_read_yaml(f->out, &t, &e2)) {
+                print_error("mutation %d: written model rejected: %s\n", it,
+                            e2.msg);
+                fail();
+            }
+            fm_topo_free(&t);
+            continue;
+        }
+        nbad++;
+        if (err.code != FM_BADINPUT || strncmp(err.msg, path,
+                                               strlen(path)) != 0) {
+            print_error("mutation %d: code %d \"%s\"\n", it, err.code,
+                        err.msg);
+            fail();
+        }
+    }
+    assert_true(nbad > 100);
+    unlink(path);
+}
+
 // a failed import leaves the previous output as it was
 static void test_atomic_output(void **state)
 {
@@ -308,6 +371,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_bad_urdf, setup, teardown),
         cmocka_unit_test_setup_teardown(test_bad_overlay, setup, teardown),
         cmocka_unit_test_setup_teardown(test_atomic_output, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_mutations_never_crash, setup,
+                                        teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

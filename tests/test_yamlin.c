@@ -164,6 +164,39 @@ static void test_aliases_do_not_loop(void **state)
                       "duplicate key 'k'");
 }
 
+// inputs that would make libyaml or a naive check slow: refused or fast
+static void test_pathological(void **state)
+{
+    fx *f = *state;
+    // flow nesting: libyaml's scanner is quadratic in it
+    char *deep = malloc(2 * 300 + 16);
+    strcpy(deep, "a: ");
+    memset(deep + 3, '[', 300);
+    memset(deep + 303, ']', 300);
+    strcpy(deep + 603, "\n");
+    expect_load_error(f, deep, "1:260", "nesting deeper than 256 levels");
+    // 256 levels are fine
+    memset(deep + 3, '[', 256);
+    memset(deep + 259, ']', 256);
+    strcpy(deep + 515, "\n");
+    assert_int_equal(load(f, deep), 0);
+    free(deep);
+    // many keys: duplicates found by sorting; the earliest repeat wins
+    size_t cap = 20000 * 16;
+    char *many = malloc(cap), *p = many;
+    for (int i = 0; i < 20000; i++)
+        p += sprintf(p, "k%d: %d\n", i, i);
+    strcpy(p, "k7: 0\nk3: 0\n");
+    expect_load_error(f, many, "20001:1",
+                      "duplicate key 'k7' (first at line 8, column 1)");
+    p[0] = 'x';                    // "x7: 0": only k3 repeats now
+    expect_load_error(f, many, "20002:1", "duplicate key 'k3' (first at "
+                      "line 4, column 1)");
+    free(many);
+    // not UTF-8
+    expect_load_error(f, "a: \xff\xfe\n", "1:1", "invalid leading UTF-8");
+}
+
 //---- mappings ----
 
 static void test_map_check_and_need(void **state)
@@ -478,6 +511,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_duplicate_keys, setup, teardown),
         cmocka_unit_test_setup_teardown(test_aliases_do_not_loop, setup,
                                         teardown),
+        cmocka_unit_test_setup_teardown(test_pathological, setup, teardown),
         cmocka_unit_test_setup_teardown(test_map_check_and_need, setup,
                                         teardown),
         cmocka_unit_test_setup_teardown(test_numbers_ok, setup, teardown),

@@ -10,6 +10,7 @@
 
 //---- options ----
 
+// both spellings of an option with a value
 int cli_opt(int argc, char **argv, int *i, const char *name, const char **val)
 {
     const char *a = argv[*i];
@@ -28,6 +29,7 @@ int cli_opt(int argc, char **argv, int *i, const char *name, const char **val)
     return 1;
 }
 
+// the --backend names
 int cli_backend(const char *cmd, const char *s, enum fm_backend *b)
 {
     if (!strcmp(s, "tcc"))
@@ -40,6 +42,7 @@ int cli_backend(const char *cmd, const char *s, enum fm_backend *b)
     return 0;
 }
 
+// YAML directly; URDF through the importer and a private temporary
 int cli_read_topo(const char *path, fm_topo *t, fm_error *err)
 {
     size_t n = strlen(path);
@@ -62,16 +65,19 @@ int cli_read_topo(const char *path, fm_topo *t, fm_error *err)
 
 //---- state ----
 
+// the DOF count the variant's q and qd have
 int cli_ndof(const fm_model *m, int rigid)
 {
     return rigid ? m->nact : m->ndof;
 }
 
+// rigid DOF i is the i-th actuated DOF of the flexible model
 int cli_dof(const fm_model *m, int rigid, int i)
 {
     return rigid ? m->act_dof[i] : i;
 }
 
+// --q, --qd, --pose, --param and --rigid
 int cli_state_opt(const char *cmd, int argc, char **argv, int *i,
                   cli_state *s)
 {
@@ -143,11 +149,14 @@ static int parse_vector(const char *cmd, const char *opt, const char *s,
         if (cnt < 0)
             rc = cli_usage_error(cmd, "%s '%s': expected %d comma-separated "
                                  "numbers (%s)", opt, s, n, names);
-        else
+        else if (rigid || m->nact == n)
             rc = cli_usage_error(cmd, "%s has %d values, the %s model has %d "
-                                 "DOFs (%s)%s", opt, cnt,
-                                 rigid ? "rigid" : "flexible", n, names,
-                                 rigid ? "" : " or give the actuated ones");
+                                 "DOFs (%s)", opt, cnt,
+                                 rigid ? "rigid" : "flexible", n, names);
+        else
+            rc = cli_usage_error(cmd, "%s has %d values, the flexible model "
+                                 "has %d DOFs (%s), %d of them actuated", opt,
+                                 cnt, n, names, m->nact);
     }
     free(v);
     return rc;
@@ -211,6 +220,7 @@ static int apply_param(const char *cmd, const char *s, const fm_model *m,
     return 0;
 }
 
+// parameters first, then q (explicit, named pose, first pose), then qd
 int cli_state_apply(const char *cmd, const cli_state *s, const fm_topo *t,
                     const fm_model *m, fm_data *d, const char **pose_used)
 {

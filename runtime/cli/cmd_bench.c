@@ -11,6 +11,7 @@
 
 enum { NSTATE = 64, MAX_REPEATS = 101 };
 
+// the --help text
 static void help(void)
 {
     printf(
@@ -19,13 +20,14 @@ static void help(void)
 "Time the generated M(q) and h(q,qd), alone and together, at %d random\n"
 "states (revolute actuated DOFs in [-pi, pi), unactuated deflections in\n"
 "[-0.01, 0.01), velocities in [-1, 1)), after a warm-up; report the\n"
-"median over repeats in ns per evaluation, with the generation and\n"
+"median and the minimum over repeats in ns per evaluation (the minimum\n"
+"is the cost without interference from other processes), the generation and\n"
 "compile times and the op counts.  A .urdf file is imported first, with\n"
 "every joint actuated.\n"
 "\n"
 "options:\n"
 "  --n N            evaluations per repeat (default 2000)\n"
-"  --repeats R      repeats, the median is reported (default 7)\n"
+"  --repeats R      repeats (default 7)\n"
 "  --backend B      tcc, cc or both (default both)\n"
 "  --cache-dir DIR  cache of the cc build (default $XDG_CACHE_HOME/flexmill\n"
 "                   or ~/.cache/flexmill); an empty directory measures the\n"
@@ -44,6 +46,7 @@ typedef struct bench {
     int n, repeats;
 } bench;
 
+// qsort order of doubles
 static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -67,15 +70,17 @@ static double run_once(const bench *b, int which)
     return fm_now() - t0;
 }
 
-// median ns per evaluation after a warm-up pass
-static double time_ns(const bench *b, int which)
+// median and minimum ns per evaluation after a warm-up pass; the minimum
+// is the cost without interference, the median what a busy machine gives
+static void time_ns(const bench *b, int which, double *med, double *min)
 {
     double t[MAX_REPEATS];
     run_once(b, which);
     for (int r = 0; r < b->repeats; r++)
         t[r] = run_once(b, which);
     qsort(t, b->repeats, sizeof t[0], cmp_double);
-    return 1e9 * t[b->repeats / 2] / b->n;
+    *med = 1e9 * t[b->repeats / 2] / b->n;
+    *min = 1e9 * t[0] / b->n;
 }
 
 // deterministic states, so that runs compare
@@ -98,6 +103,7 @@ static void random_states(const fm_model *m, int rigid, double *q, double *qd)
         }
 }
 
+// all operations of one function
 static long ops_total(const fm_ops *o)
 {
     return o->add + o->mul + o->div + o->trig + o->other;
@@ -121,6 +127,7 @@ static int parse_count(const char *s, int max, int *out)
     return 0;
 }
 
+// options into a; FM_BADINPUT (message printed) on bad usage
 static int parse_args(int argc, char **argv, bench_args *a)
 {
     a->n = 2000;
@@ -179,7 +186,7 @@ static int bench_backend(const fm_topo *t, const bench_args *a, int be,
     if (!*header_done) {
         const fm_ops *om = &k->ops[FM_MASS], *oh = &k->ops[FM_H];
         printf("%s (%s): %d DOF, %d actuated; %d random states, %d evaluations"
-               " x %d repeats, median\n", m->name,
+               " x %d repeats\n", m->name,
                a->rigid ? "rigid" : "flexible", n, m->nact, NSTATE, a->n,
                a->repeats);
         printf("generation: %.3f s (flexible) + %.3f s (rigid)\n",
@@ -189,8 +196,8 @@ static int bench_backend(const fm_topo *t, const bench_args *a, int be,
                ops_total(om), om->add, om->mul, om->div, om->trig,
                ops_total(oh), oh->add, oh->mul, oh->div, oh->trig,
                ops_total(om) + ops_total(oh));
-        printf("%-8s %-22s %12s %12s %12s\n", "backend", "compile [s]",
-               "M [ns]", "h [ns]", "M+h [ns]");
+        printf("%-8s %-22s %17s %17s %17s\n", "backend", "compile [s]",
+               "M [ns] med/min", "h [ns] med/min", "M+h [ns] med/min");
         *header_done = 1;
     }
     double *q = calloc((size_t)NSTATE * n + 1, sizeof *q);
@@ -202,12 +209,16 @@ static int bench_backend(const fm_topo *t, const bench_args *a, int be,
         goto done;
     random_states(m, a->rigid, q, qd);
     bench b = {k, q, qd, m->param_default, out, w, a->n, a->repeats};
-    double tm = time_ns(&b, 1), th = time_ns(&b, 2), tmh = time_ns(&b, 3);
+    double med[3], min[3];
+    for (int w = 0; w < 3; w++)
+        time_ns(&b, w + 1, &med[w], &min[w]);
     char comp[64];
     snprintf(comp, sizeof comp, "%.3f%s", st.compile_s[v],
              be ? (st.cc_built[v] ? " (compiled)" : " (cached)") : "");
-    printf("%-8s %-22s %12.0f %12.0f %12.0f\n", be ? "cc" : "tcc", comp, tm,
-           th, tmh);
+    printf("%-8s %-22s", be ? "cc" : "tcc", comp);
+    for (int w = 0; w < 3; w++)
+        printf(" %8.0f/%-8.0f", med[w], min[w]);
+    printf("\n");
     fflush(stdout);
     rc = FM_OK;
 done:
@@ -221,6 +232,7 @@ done:
     return rc;
 }
 
+// read the model once, then bench each chosen backend
 int cmd_bench(int argc, char **argv)
 {
     if (cli_wants_help(argc, argv)) {

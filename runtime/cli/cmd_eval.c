@@ -6,6 +6,7 @@
 #include "cli_model.h"
 #include "out.h"
 
+// the --help text, with the sign convention
 static void help(void)
 {
     printf(
@@ -42,6 +43,7 @@ static void help(void)
 
 //---- text ----
 
+// one row per DOF: state and the force vectors
 static void print_vec_table(const fm_model *m, int rigid, const fm_data *d)
 {
     int n = cli_ndof(m, rigid);
@@ -54,6 +56,7 @@ static void print_vec_table(const fm_model *m, int rigid, const fm_data *d)
                d->out[FM_F_SPRING][i] + 0.0); // + 0.0: no "-0"
 }
 
+// a titled row-major matrix
 static void print_mat(const char *title, const double *a, int rows, int cols)
 {
     printf("\n%s (%d x %d)\n", title, rows, cols);
@@ -64,6 +67,7 @@ static void print_mat(const char *title, const double *a, int rows, int cols)
     }
 }
 
+// everything, for a human
 static void print_text(const fm_model *m, int rigid, const fm_data *d,
                        const char *pose)
 {
@@ -89,6 +93,7 @@ static void print_text(const fm_model *m, int rigid, const fm_data *d,
 
 //---- JSON ----
 
+// everything, keys as documented in docs/cli.md
 static void print_json(const fm_model *m, int rigid, const fm_data *d,
                        const char *pose)
 {
@@ -127,6 +132,7 @@ static void print_json(const fm_model *m, int rigid, const fm_data *d,
 
 //---- command ----
 
+// parse, load, set the state, evaluate every quantity, print
 int cmd_eval(int argc, char **argv)
 {
     if (cli_wants_help(argc, argv)) {

@@ -11,6 +11,7 @@
 #include "out.h"
 #include "topo.h"
 
+// the --help text
 static void usage(FILE *f)
 {
     fprintf(f,
@@ -27,6 +28,7 @@ static void usage(FILE *f)
         "exit codes: 0 success, 1 failure, 2 bad usage or input\n");
 }
 
+// seconds on a monotonic clock
 static double now(void)
 {
     struct timespec ts;
@@ -86,6 +88,7 @@ static int gen_variant(const fm_topo *t, int rigid, const fm_emit_opts *opts,
     return rc;
 }
 
+// flexmill gen: parse arguments, read the model, write both variants
 int cmd_gen(int argc, char **argv)
 {
     if (cli_wants_help(argc, argv)) {

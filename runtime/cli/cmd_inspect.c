@@ -15,6 +15,7 @@
 void dposv_(const char *uplo, const int *n, const int *nrhs, double *a,
             const int *lda, double *b, const int *ldb, int *info);
 
+// the --help text
 static void help(void)
 {
     printf(
@@ -46,12 +47,14 @@ static void help(void)
 
 //---- DOFs and ops ----
 
+// the YAML spelling of a joint type
 static const char *joint_name(enum fm_joint j)
 {
     return j == FM_JOINT_REVOLUTE ? "revolute"
          : j == FM_JOINT_PRISMATIC ? "prismatic" : "fixed";
 }
 
+// what an unactuated DOF's spring stands for
 static const char *flex_name(enum fm_flex f)
 {
     return f == FM_FLEX_JOINT ? "joint" : f == FM_FLEX_LINK ? "link" : "-";
@@ -66,6 +69,7 @@ static void param_label(const fm_topo *t, int k, char *buf, size_t size)
         snprintf(buf, size, "%s=%g", t->param[k].name, t->param[k].value);
 }
 
+// one row per DOF, with spring and damper parameters
 static void print_dofs(const fm_topo *t)
 {
     printf("%-4s %-20s %-9s %-10s %-5s %-26s %s\n", "dof", "name", "joint",
@@ -86,6 +90,7 @@ static void print_dofs(const fm_topo *t)
     }
 }
 
+// op counts of every generated function, as emitted
 static void print_ops(const fm_code *c)
 {
     printf("\nop counts of %s (work array: %d doubles)\n", c->prefix,
@@ -184,6 +189,7 @@ static int compliance(const fm_topo *t, const double *J, const double *p,
     return count;
 }
 
+// directional stiffness 1/C_ii in N/um, inf where C_ii = 0
 static void print_stiffness_row(const char *label, const double C[9], int count)
 {
     printf("  %-18s", label);
@@ -221,6 +227,7 @@ static void print_K(const char *label, const double C[9], int count)
                1e-6 * K[r * 3 + 1], 1e-6 * K[r * 3 + 2]);
 }
 
+// compile, set the pose, and print the three groups' stiffness
 static int print_stiffness(const fm_topo *t, const cli_state *st)
 {
     fm_error err = {0};
@@ -263,6 +270,7 @@ done:
 
 //---- command ----
 
+// parse, generate, print; --stiffness also compiles
 int cmd_inspect(int argc, char **argv)
 {
     if (cli_wants_help(argc, argv)) {

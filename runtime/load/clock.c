@@ -3,6 +3,7 @@
 
 #include "load.h"
 
+// CLOCK_MONOTONIC: immune to wall-clock changes during a benchmark
 double fm_now(void)
 {
     struct timespec ts;

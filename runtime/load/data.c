@@ -4,8 +4,10 @@
 
 #include "flexmill.h"
 
+// the larger of two sizes
 static int imax(int a, int b) { return a > b ? a : b; }
 
+// state and buffers sized for both variants, parameters at their defaults
 fm_data *fm_data_new(const fm_model *m)
 {
     fm_data *d = calloc(1, sizeof *d);
@@ -45,6 +47,7 @@ void fm_data_free(fm_data *d)
     free(d);
 }
 
+// one kernel call: the variant's quantity k at the state in d
 const double *fm_data_eval(const fm_model *m, fm_data *d, int rigid,
                            enum fm_quantity k)
 {

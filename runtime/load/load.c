@@ -8,6 +8,7 @@
 
 //---- source ----
 
+// the text a compiler sees: the C file, its own header inlined
 char *fm_code_source(const fm_code *c, fm_error *err)
 {
     char inc[FM_NAME_MAX + 32];
@@ -54,6 +55,7 @@ void fm_model_free(fm_model *m)
     free(m);
 }
 
+// linear search: models have tens of parameters, looked up at set-up
 int fm_model_param(const fm_model *m, const char *name)
 {
     for (int i = 0; i < m->nparam; i++)
@@ -144,6 +146,7 @@ done:
     return rc;
 }
 
+// metadata, then the flexible and the rigid variant
 fm_model *fm_model_build(const fm_topo *t, const fm_load_opts *opts,
                          fm_load_stats *stats, fm_error *err)
 {
@@ -168,6 +171,7 @@ fm_model *fm_model_build(const fm_topo *t, const fm_load_opts *opts,
     return m;
 }
 
+// read, then build; the topology is not kept
 fm_model *fm_model_load(const char *yaml_path, const fm_load_opts *opts,
                         fm_error *err)
 {

@@ -228,6 +228,7 @@ static int open_so(const char *so_path, const char *prefix,
     return FM_OK;
 }
 
+// cache hit: dlopen; miss: build through temporaries, then dlopen
 int fm_compile_cc(const char *src, const char *prefix, const char *cache_dir,
                   int verbose, fm_kernel fn[FM_NQUANT], void **code,
                   int *built, char *path, size_t path_size, fm_error *err)

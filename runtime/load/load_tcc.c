@@ -84,6 +84,7 @@ static int add_math(TCCState *s)
     return 0;
 }
 
+// one TCCState per compiled file; its memory holds the code
 int fm_compile_tcc(const char *src, const char *prefix, fm_kernel fn[FM_NQUANT],
                    void **code, fm_error *err)
 {

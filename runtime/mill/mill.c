@@ -18,15 +18,17 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <stdio.h>
 
 #include "mill.h"
 
-// a memory cell: the slice centre when a tooth swept this angle, and the
-// spindle angle then (-inf: never swept)
+// a memory cell: the slice centre when a tooth last swept this angle, and
+// the spindle angle then (-inf: never swept); and the same for the sweep
+// before, which a tooth reads where it has itself just swept the cell
 typedef struct chipcell {
     double c[3];
     double stamp;
+    double pc[3];
+    double pstamp;
 } chipcell;
 
 // a past pose waiting for removal
@@ -57,7 +59,22 @@ struct fm_mill {
     fm_cyl last_cut;
     int have_cut;
     long steps, cuts, slices;
+    // scratch of one tooth: per active slice its chip and what refining
+    // it needs (ns each)
+    struct slicechip *sc;
 };
+
+// one slice of one tooth in the current step
+typedef struct slicechip {
+    double h;     /* chip, m (0: not cutting) */
+    double d[3];  /* c_now - c_prev: the relative motion since the last sweep */
+    int mem;      /* d is valid (the angle was swept before) */
+} slicechip;
+
+/* slices at the limit of the engaged length are evaluated again at this
+ * many heights: the limit then moves in steps of dz / FM_MILL_SUB, which
+ * is what bounds the instantaneous force error */
+#define FM_MILL_SUB 4
 
 //---- small vector helpers ----
 
@@ -80,7 +97,7 @@ void fm_mill_cfg_defaults(fm_mill_cfg *c)
     c->dir = -1;
     c->dz = 0.05e-3;
     c->bins = 180;
-    c->removal_every = 90;
+    c->removal_every = 360;
 }
 
 static int check_cfg(const fm_mill_cfg *c, fm_error *err)
@@ -108,6 +125,10 @@ fm_mill *fm_mill_new(const fm_mill_cfg *cfg, fm_stock *stock, fm_error *err)
 {
     if (check_cfg(cfg, err))
         return NULL;
+    if (!stock) {
+        fm_error_set(err, FM_FAIL, "milling without a stock");
+        return NULL;
+    }
     fm_mill *m = calloc(1, sizeof *m);
     if (!m)
         goto nomem;
@@ -117,9 +138,9 @@ fm_mill *fm_mill_new(const fm_mill_cfg *cfg, fm_stock *stock, fm_error *err)
     m->pitch = 2 * M_PI / cfg->tool.teeth;
     m->kbeta = 2 * tan(cfg->tool.helix) / cfg->tool.diameter;
     fm_material_edge_dz(&cfg->mat, cfg->tool.helix, m->ke_dz);
-    // a revolution and three pitches: near a wall, where the chip tends
-    // to zero, the stock's last cut must stay clear of the edge by more
-    // than the dexel columns misplace it (one pitch lost 1% of the force)
+    // a revolution and three pitches: the stock's last cut stays clear of
+    // the chip by several feeds, more than the dexel columns misplace a
+    // boundary across the rays, also at a wall where the chip tends to 0
     m->lag = 2 * M_PI + 3 * m->pitch;
     m->ns = (int)ceil(cfg->tool.flute_len / cfg->dz - 1e-9);
     m->bins = cfg->bins;
@@ -132,11 +153,12 @@ fm_mill *fm_mill_new(const fm_mill_cfg *cfg, fm_stock *stock, fm_error *err)
     m->ub = malloc(sizeof *m->ub * (size_t)m->bins);
     m->ring_cap = 1024;
     m->ring = malloc(sizeof *m->ring * (size_t)m->ring_cap);
-    if (!m->mem || !m->ub || !m->ring)
+    m->sc = malloc(sizeof *m->sc * (size_t)m->ns);
+    if (!m->mem || !m->ub || !m->ring || !m->sc)
         goto nomem;
     for (size_t i = 0; i < (size_t)m->ns * (size_t)m->bins; i++) {
-        memset(m->mem[i].c, 0, sizeof m->mem[i].c);
-        m->mem[i].stamp = -INFINITY;
+        memset(&m->mem[i], 0, sizeof m->mem[i]);
+        m->mem[i].stamp = m->mem[i].pstamp = -INFINITY;
     }
     return m;
 nomem:
@@ -152,6 +174,7 @@ void fm_mill_free(fm_mill *m)
     free(m->mem);
     free(m->ub);
     free(m->ring);
+    free(m->sc);
     free(m);
 }
 
@@ -163,7 +186,7 @@ size_t fm_mill_bytes(const fm_mill *m)
 {
     return sizeof *m + sizeof *m->mem * (size_t)m->ns * (size_t)m->bins +
            sizeof *m->ub * (size_t)m->bins +
-           sizeof *m->ring * (size_t)m->ring_cap;
+           sizeof *m->ring * (size_t)m->ring_cap + sizeof *m->sc * (size_t)m->ns;
 }
 
 //---- chip memory ----
@@ -182,54 +205,67 @@ static void set_reference(fm_mill *m, const double *xt, const double *yt)
     m->have_ref = 1;
 }
 
-// a cell another tooth wrote (not this tooth on its current pass)
-static int cell_usable(const fm_mill *m, const chipcell *c, double phi)
+// what a cell held before the tooth now reading it came by: its last
+// sweep, or the one before when this tooth swept it on its current pass;
+// NULL if none
+static const double *cell_view(const fm_mill *m, const chipcell *c,
+                               double phi, double *stamp)
 {
-    return c->stamp != -INFINITY && c->stamp <= phi - 0.5 * m->pitch;
+    double lim = phi - 0.5 * m->pitch;
+    if (c->stamp != -INFINITY && c->stamp <= lim) {
+        *stamp = c->stamp;
+        return c->c;
+    }
+    if (c->pstamp != -INFINITY && c->pstamp <= lim) {
+        *stamp = c->pstamp;
+        return c->pc;
+    }
+    return NULL;
 }
 
 // the previous envelope's slice centre at angle th (rotation coordinate);
 // 0 if the angle was never swept.  Interpolates between two memory angles
-// written on the same pass, the most recent such pair around th: where a
-// tooth left the envelope (a wall, a jump out of the cut) the angles past
-// it keep an older pass, and mixing passes would bend the surface.
+// of the same sweep, the most recent such pair around th: where a tooth
+// left the envelope (a wall, a jump out of the cut) the angles past it
+// keep an older sweep, and mixing sweeps would bend the surface.
 static int chip_read(const fm_mill *m, const chipcell *row, double th,
                      double phi, double c[3])
 {
     double x = th / (2 * M_PI) * m->bins, fl = floor(x), f = x - fl;
     long b = ((long)fl % m->bins + m->bins) % m->bins;
-    const chipcell *cell[4];
+    const double *v[4];
+    double st[4];
     for (int i = 0; i < 4; i++)
-        cell[i] = &row[(b + m->bins - 1 + i) % m->bins];
-    // pairs (b, b+1), (b+1, b+2), (b-1, b) as indices into cell[]
+        v[i] = cell_view(m, &row[(b + m->bins - 1 + i) % m->bins], phi,
+                         &st[i]);
+    // pairs (b, b+1), (b+1, b+2), (b-1, b) as indices into v[]
     static const int first[3] = {1, 2, 0};
     int best = -1;
     double best_stamp = -INFINITY;
     for (int p = 0; p < 3; p++) {
-        const chipcell *c0 = cell[first[p]], *c1 = cell[first[p] + 1];
-        if (!cell_usable(m, c0, phi) || !cell_usable(m, c1, phi) ||
-            fabs(c0->stamp - c1->stamp) > 0.5 * m->pitch)
+        int i = first[p];
+        if (!v[i] || !v[i + 1] || fabs(st[i] - st[i + 1]) > 0.5 * m->pitch)
             continue;
-        double st = fmin(c0->stamp, c1->stamp);
-        if (st > best_stamp + 0.5 * m->pitch || best < 0) {
+        double s0 = fmin(st[i], st[i + 1]);
+        if (best < 0 || s0 > best_stamp + 0.5 * m->pitch) {
             best = p;
-            best_stamp = st;
+            best_stamp = s0;
         }
     }
     if (best < 0) {
-        // no pair: the nearest usable angle alone
-        const chipcell *c0 = f < 0.5 ? cell[1] : cell[2];
-        if (!cell_usable(m, c0, phi))
-            c0 = c0 == cell[1] ? cell[2] : cell[1];
-        if (!cell_usable(m, c0, phi))
+        // no pair: the nearest angle alone
+        int i = f < 0.5 ? 1 : 2;
+        if (!v[i])
+            i = 3 - i;
+        if (!v[i])
             return 0;
-        memcpy(c, c0->c, 3 * sizeof *c);
+        memcpy(c, v[i], 3 * sizeof *c);
         return 1;
     }
-    const chipcell *c0 = cell[first[best]], *c1 = cell[first[best] + 1];
-    double t = f + 1 - first[best]; /* position of th from c0, in bins */
-    for (int i = 0; i < 3; i++)
-        c[i] = c0->c[i] + t * (c1->c[i] - c0->c[i]);
+    int i = first[best];
+    double t = f + 1 - i; /* position of th from v[i], in bins */
+    for (int k = 0; k < 3; k++)
+        c[k] = v[i][k] + t * (v[i + 1][k] - v[i][k]);
     return 1;
 }
 
@@ -259,6 +295,8 @@ static void chip_write(const fm_mill *m, chipcell *row, double th0,
             if (dot3(d, m->ub[b]) <= 0)
                 continue;
         }
+        memcpy(cell->pc, cell->c, sizeof cell->pc);
+        cell->pstamp = cell->stamp;
         memcpy(cell->c, c, sizeof cell->c);
         cell->stamp = phi0 + f * (phi1 - phi0);
     }
@@ -266,34 +304,14 @@ static void chip_write(const fm_mill *m, chipcell *row, double th0,
 
 //---- material removal ----
 
-static void ring_push(fm_mill *m, const double *tip, const double *axis,
-                      double phi)
+static const pastpose *ring_at(const fm_mill *m, int k)
 {
-    if (m->ring_len == m->ring_cap) {
-        // grow and unwrap; only when the lag spans more steps than fit
-        int cap = 2 * m->ring_cap;
-        pastpose *r = malloc(sizeof *r * (size_t)cap);
-        if (!r)
-            return; // keep the old ring: the oldest pose is cut early
-        for (int i = 0; i < m->ring_len; i++)
-            r[i] = m->ring[(m->ring_head + i) % m->ring_cap];
-        free(m->ring);
-        m->ring = r;
-        m->ring_cap = cap;
-        m->ring_head = 0;
-    }
-    pastpose *p = &m->ring[(m->ring_head + m->ring_len) % m->ring_cap];
-    memcpy(p->tip, tip, sizeof p->tip);
-    memcpy(p->axis, axis, sizeof p->axis);
-    p->phi = phi;
-    m->ring_len++;
+    return &m->ring[(m->ring_head + k) % m->ring_cap];
 }
 
-// cut the swept hull from the last cut pose to ring entry k (relative to
-// the head), dropping the entries up to it
-static void cut_to(fm_mill *m, int k)
+// sweep the cylinder from the last cut pose to p
+static void cut_one(fm_mill *m, const pastpose *p)
 {
-    const pastpose *p = &m->ring[(m->ring_head + k) % m->ring_cap];
     fm_cyl b = {{p->tip[0], p->tip[1], p->tip[2]},
                 {p->axis[0], p->axis[1], p->axis[2]},
                 m->radius, m->cfg.tool.flute_len};
@@ -304,8 +322,87 @@ static void cut_to(fm_mill *m, int k)
     fm_stock_cut(m->stock, &m->last_cut, &b);
     m->last_cut = b;
     m->cuts++;
+}
+
+// distance of x from the segment a-b
+static double off_segment(const double *x, const double *a, const double *b)
+{
+    double ab[3], ax[3], t = 0, l2 = 0, d2 = 0;
+    for (int i = 0; i < 3; i++) {
+        ab[i] = b[i] - a[i];
+        ax[i] = x[i] - a[i];
+        l2 += ab[i] * ab[i];
+        t += ab[i] * ax[i];
+    }
+    t = l2 > 0 ? fmin(1, fmax(0, t / l2)) : 0;
+    for (int i = 0; i < 3; i++) {
+        double d = ax[i] - t * ab[i];
+        d2 += d * d;
+    }
+    return sqrt(d2);
+}
+
+/* Remove the material swept up to ring entry k (from the head) and drop
+ * the entries up to it.  One sweep covers as many poses as lie within
+ * FM_MILL_CHORD_TOL of a straight chord no longer than a fifth of the
+ * radius: a straight cut costs one sweep per call, a vibrating tool a few
+ * (fm_stock_cut was also measured to lose material on sweeps of tens of
+ * mm). */
+#define FM_MILL_CHORD_TOL 1e-6
+static void cut_to(fm_mill *m, int k)
+{
+    double piece = m->radius / 5;
+    int start = -1; /* the pose the last sweep ended at; -1: m->last_cut */
+    if (!m->have_cut) {
+        cut_one(m, ring_at(m, 0)); /* the first pose: nothing swept yet */
+        start = 0;
+    }
+    for (int i = start + 1; i <= k; i++) {
+        const double *a = start < 0 ? m->last_cut.tip : ring_at(m, start)->tip;
+        const double *x = ring_at(m, i)->tip;
+        double d2 = 0;
+        for (int c = 0; c < 3; c++)
+            d2 += (x[c] - a[c]) * (x[c] - a[c]);
+        // would the chord to i still stand for the poses before it?
+        int split = d2 > piece * piece;
+        if (!split && i - start >= 2)
+            split = off_segment(ring_at(m, (start + i) / 2)->tip, a, x) >
+                    FM_MILL_CHORD_TOL;
+        if (split && i - 1 > start) {
+            cut_one(m, ring_at(m, i - 1));
+            start = i - 1;
+        }
+    }
+    if (k > start)
+        cut_one(m, ring_at(m, k));
     m->ring_head = (m->ring_head + k + 1) % m->ring_cap;
     m->ring_len -= k + 1;
+}
+
+static void ring_push(fm_mill *m, const double *tip, const double *axis,
+                      double phi)
+{
+    if (m->ring_len == m->ring_cap) {
+        // grow and unwrap; only when the lag spans more steps than fit
+        int cap = 2 * m->ring_cap;
+        pastpose *r = malloc(sizeof *r * (size_t)cap);
+        if (r) {
+            for (int i = 0; i < m->ring_len; i++)
+                r[i] = *ring_at(m, i);
+            free(m->ring);
+            m->ring = r;
+            m->ring_cap = cap;
+            m->ring_head = 0;
+        } else {
+            // no memory: remove the oldest pose early to make room
+            cut_to(m, 0);
+        }
+    }
+    pastpose *p = &m->ring[(m->ring_head + m->ring_len) % m->ring_cap];
+    memcpy(p->tip, tip, sizeof p->tip);
+    memcpy(p->axis, axis, sizeof p->axis);
+    p->phi = phi;
+    m->ring_len++;
 }
 
 // bring the stock up to the newest pose at least `lag` behind phi
@@ -362,20 +459,72 @@ static int active_range(const fm_mill *m, const double *tip,
     return lo <= hi;
 }
 
+// the tool frame of one step, shared by the slice helpers
+typedef struct stepframe {
+    const double *tip;
+    double xt[3], yt[3], a[3];
+    double phi, delta;
+} stepframe;
+
+// the chip at height z for tooth angle a0 (at z = 0): the material along
+// -u from the edge, at most d . u
+static double chip_at(const fm_mill *m, const stepframe *sf, double z,
+                      double a0, const slicechip *c, double u[3])
+{
+    double psi = m->cfg.dir * (a0 - m->kbeta * z);
+    double cp = cos(psi), sp = sin(psi), e[3], mu[3];
+    for (int i = 0; i < 3; i++)
+        u[i] = cp * sf->xt[i] + sp * sf->yt[i];
+    double hmem = c->mem ? fmin(dot3(c->d, u), m->radius) : m->radius;
+    if (hmem <= 0)
+        return 0;
+    for (int i = 0; i < 3; i++) {
+        e[i] = sf->tip[i] + z * sf->a[i] + m->radius * u[i];
+        mu[i] = -u[i];
+    }
+    return fm_stock_material_along(m->stock, e, mu, hmem);
+}
+
+// eq. 6 for a slice of height dz at z with chip h: force on the tool and
+// its moment about the tip, added to F and M
+static void add_force(const fm_mill *m, const stepframe *sf, double z,
+                      double dz, double h, const double u[3], double F[3],
+                      double M[3])
+{
+    const double *kc = m->cfg.mat.kc, *ke = m->ke_dz, *a = sf->a;
+    double ft = (kc[0] * h + ke[0]) * dz, fr = (kc[1] * h + ke[1]) * dz;
+    double fa = (kc[2] * h + ke[2]) * dz;
+    // the edge moves along t = dir (axis x u)
+    double tt[3], df[3], r[3], mom[3];
+    cross3(a, u, tt);
+    for (int i = 0; i < 3; i++) {
+        df[i] = -ft * m->cfg.dir * tt[i] - fr * u[i] - fa * a[i];
+        r[i] = z * a[i] + m->radius * u[i];
+        F[i] += df[i];
+    }
+    cross3(r, df, mom);
+    for (int i = 0; i < 3; i++)
+        M[i] += mom[i];
+}
+
 void fm_mill_step(fm_mill *m, const double pose[12], double phi,
                   fm_mill_out *out)
 {
-    const double *tip = pose;
-    double xt[3] = {pose[3], pose[6], pose[9]};
-    double yt[3] = {pose[4], pose[7], pose[10]};
-    double a[3] = {pose[5], pose[8], pose[11]};
+    stepframe sf = {.tip = pose,
+                    .xt = {pose[3], pose[6], pose[9]},
+                    .yt = {pose[4], pose[7], pose[10]},
+                    .a = {pose[5], pose[8], pose[11]},
+                    .phi = phi};
+    const double *tip = pose, *xt = sf.xt, *yt = sf.yt, *a = sf.a;
     const double R = m->radius, dz = m->cfg.dz, s = m->cfg.dir;
-    const double *kc = m->cfg.mat.kc, *ke = m->ke_dz;
-    memset(out, 0, sizeof *out);
+    // local sums: the compiler cannot keep *out in registers across calls
+    double F[3] = {0, 0, 0}, M[3] = {0, 0, 0}, hmax = 0;
+    int engaged = 0;
     if (!m->have_ref)
         set_reference(m, xt, yt);
     // rotation of the tool frame about its axis since the reference
     double delta = atan2(dot3(xt, m->yref), dot3(xt, m->xref));
+    sf.delta = delta;
     double s0, s1;
     int k0 = 0, k1 = -1;
     if (active_range(m, tip, a, &s0, &s1)) {
@@ -390,20 +539,22 @@ void fm_mill_step(fm_mill *m, const double pose[12], double phi,
         double a0 = phi + j * m->pitch, z0 = (k0 + 0.5) * dz;
         double psi = s * (a0 - m->kbeta * z0);
         double cp = cos(psi), sp = sin(psi);
-        int cutting = 0;
+        // every slice: memory, chip
         for (int k = k0; k <= k1; k++) {
             double z = (k + 0.5) * dz, th = a0 - m->kbeta * z + s * delta;
-            double psi_dbg = atan2(cp, sp);
             double u[3], c[3], cm[3];
+            slicechip *sc = &m->sc[k];
             for (int i = 0; i < 3; i++) {
                 u[i] = cp * xt[i] + sp * yt[i];
                 c[i] = tip[i] + z * a[i];
             }
             chipcell *row = m->mem + (size_t)k * m->bins;
             double hmem = R;
-            if (chip_read(m, row, th, phi, cm)) {
-                double d[3] = {c[0] - cm[0], c[1] - cm[1], c[2] - cm[2]};
-                hmem = fmin(dot3(d, u), R);
+            sc->mem = chip_read(m, row, th, phi, cm);
+            if (sc->mem) {
+                for (int i = 0; i < 3; i++)
+                    sc->d[i] = c[i] - cm[i];
+                hmem = fmin(dot3(sc->d, u), R);
             }
             if (m->have_prev) {
                 double th0 = m->prev_phi + j * m->pitch - m->kbeta * z +
@@ -413,44 +564,61 @@ void fm_mill_step(fm_mill *m, const double pose[12], double phi,
                     c0[i] = m->prev_tip[i] + z * m->prev_axis[i];
                 chip_write(m, row, th0, th, c0, c, m->prev_phi, phi);
             }
+            sc->h = 0;
+            if (hmem > 0) {
+                double e[3] = {c[0] + R * u[0], c[1] + R * u[1],
+                               c[2] + R * u[2]};
+                double mu[3] = {-u[0], -u[1], -u[2]};
+                sc->h = fm_stock_material_along(m->stock, e, mu, hmem);
+            }
             // next slice's edge direction: rotate by the helix lag
             double cn = cp * m->cos_dk - sp * m->sin_dk;
             sp = sp * m->cos_dk + cp * m->sin_dk;
-            m->slices++;
-            if (hmem <= 0) {
-                cp = cn;
-                continue;
-            }
-            double e[3] = {c[0] + R * u[0], c[1] + R * u[1], c[2] + R * u[2]};
-            double mu[3] = {-u[0], -u[1], -u[2]};
-            double h = fm_stock_material_along(m->stock, e, mu, hmem);
-            if (getenv("FM_DBG_SLICE") && m->steps == atol(getenv("FM_DBG_SLICE")) && h != hmem)
-                fprintf(stderr, "j %d k %d psi %.3f hmem %.6g h %.6g E %.5f %.5f %.5f u %.4f %.4f\n", j, k,
-                        fmod(psi_dbg, 2 * M_PI) * 180 / M_PI, hmem * 1e3, h * 1e3, e[0]*1e3, e[1]*1e3, e[2]*1e3, u[0], u[1]);
-            if (h > 0) {
-                double tt[3], df[3], r[3], mom[3];
-                double ft = kc[0] * h * dz + ke[0] * dz;
-                double fr = kc[1] * h * dz + ke[1] * dz;
-                double fa = kc[2] * h * dz + ke[2] * dz;
-                // the edge moves along t = dir (axis x u)
-                cross3(a, u, tt);
-                for (int i = 0; i < 3; i++) {
-                    double ti = s * tt[i];
-                    df[i] = -ft * ti - fr * u[i] - fa * a[i];
-                    r[i] = z * a[i] + R * u[i];
-                    out->force[i] += df[i];
-                }
-                cross3(r, df, mom);
-                for (int i = 0; i < 3; i++)
-                    out->moment[i] += mom[i];
-                if (h > out->h_max)
-                    out->h_max = h;
-                cutting = 1;
-            }
             cp = cn;
         }
-        out->engaged += cutting;
+        // forces; a slice whose neighbour differs in engagement holds a
+        // limit of the engaged length: evaluate it at FM_MILL_SUB heights
+        int cutting = 0;
+        psi = s * (a0 - m->kbeta * z0);
+        cp = cos(psi);
+        sp = sin(psi);
+        for (int k = k0; k <= k1; k++) {
+            const slicechip *sc = &m->sc[k];
+            int in = sc->h > 0;
+            int below = k > k0 && m->sc[k - 1].h > 0;
+            int above = k < k1 && m->sc[k + 1].h > 0;
+            if (in == below && in == above) {
+                if (in) {
+                    double u[3];
+                    for (int i = 0; i < 3; i++)
+                        u[i] = cp * xt[i] + sp * yt[i];
+                    add_force(m, &sf, (k + 0.5) * dz, dz, sc->h, u, F, M);
+                    hmax = fmax(hmax, sc->h);
+                    cutting = 1;
+                }
+            } else {
+                for (int q = 0; q < FM_MILL_SUB; q++) {
+                    double z = (k + (q + 0.5) / FM_MILL_SUB) * dz, u[3];
+                    double h = chip_at(m, &sf, z, a0, sc, u);
+                    if (h > 0) {
+                        add_force(m, &sf, z, dz / FM_MILL_SUB, h, u, F, M);
+                        hmax = fmax(hmax, h);
+                        cutting = 1;
+                    }
+                }
+                m->slices += FM_MILL_SUB;
+            }
+            double cn = cp * m->cos_dk - sp * m->sin_dk;
+            sp = sp * m->cos_dk + cp * m->sin_dk;
+            cp = cn;
+        }
+        engaged += cutting;
     }
+    m->slices += (long)m->cfg.tool.teeth * (k1 - k0 + 1);
+    memcpy(out->force, F, sizeof F);
+    memcpy(out->moment, M, sizeof M);
+    out->engaged = engaged;
+    out->h_max = hmax;
     memcpy(m->prev_tip, tip, sizeof m->prev_tip);
     memcpy(m->prev_axis, a, sizeof m->prev_axis);
     m->prev_phi = phi;

@@ -49,6 +49,7 @@ static void ray_shrink(fm_stock *s, fm_ray *r)
     memcpy(r->u.in, tmp, sizeof tmp);
 }
 
+/* replace the intervals overlapping [c0, c1] by the 0-2 pieces left */
 int fm_ray_subtract(fm_stock *s, fm_ray *r, double c0, double c1)
 {
     int n = r->n;
@@ -96,6 +97,7 @@ int fm_ray_subtract(fm_stock *s, fm_ray *r, double c0, double c1)
 
 //---- building ----
 
+/* a full block: one interval per ray */
 fm_stock *fm_stock_block(const double lo[3], const double hi[3],
                          double spacing, fm_error *err)
 {
@@ -118,8 +120,8 @@ fm_stock *fm_stock_block(const double lo[3], const double hi[3],
         double cells = ceil(len / spacing - 1e-9);
         if (cells > FM_STOCK_MAX_RAYS) {
             fm_error_set(err, FM_BADINPUT,
-                         "stock: spacing %g too fine for a block of %g", spacing,
-                         len);
+                         "stock: spacing %g too fine for a block of %g",
+                         spacing, len);
             return NULL;
         }
         n[a] = cells < 1 ? 1 : (int)cells;
@@ -172,6 +174,7 @@ nomem:
     return NULL;
 }
 
+/* the rays, their heap arrays, the coordinates */
 void fm_stock_free(fm_stock *s)
 {
     if (!s)
@@ -190,6 +193,7 @@ void fm_stock_free(fm_stock *s)
     free(s);
 }
 
+/* a deep copy: heap rays get arrays of their own */
 fm_stock *fm_stock_copy(const fm_stock *src)
 {
     fm_stock *s = calloc(1, sizeof *s);
@@ -236,11 +240,13 @@ nomem:
 
 //---- queries ----
 
+/* no cut ran out of memory */
 int fm_stock_ok(const fm_stock *s)
 {
     return !s->nomem;
 }
 
+/* the block and the coarsest lattice spacing */
 void fm_stock_bounds(const fm_stock *s, double lo[3], double hi[3],
                      double *spacing)
 {
@@ -254,6 +260,7 @@ void fm_stock_bounds(const fm_stock *s, double lo[3], double hi[3],
         *spacing = fmax(s->d[0], fmax(s->d[1], s->d[2]));
 }
 
+/* rays, coordinates and heap intervals */
 size_t fm_stock_bytes(const fm_stock *s)
 {
     size_t b = sizeof *s + s->heap_bytes;
@@ -263,6 +270,7 @@ size_t fm_stock_bytes(const fm_stock *s)
     return b;
 }
 
+/* the mean of the three families' integrals */
 double fm_stock_volume(const fm_stock *s)
 {
     // each family integrates exactly along its rays and samples across
@@ -295,6 +303,7 @@ static const fm_ray *nearest_ray(const fm_stock *s, int a, const double x[3])
     return &f->ray[(size_t)iu + (size_t)f->nu * (size_t)iv];
 }
 
+/* inside by the family whose nearest ray sees a boundary closest */
 int fm_stock_inside(const fm_stock *s, const double x[3])
 {
     // each family answers from its nearest ray; the one that sees a
@@ -336,11 +345,15 @@ static double ray_overlap(const fm_ray *r, double s0, double s1)
     return len;
 }
 
+/* material on the segment, column by column of the best family */
 double fm_stock_material_along(const fm_stock *s, const double x[3],
                                const double dir[3], double len)
 {
-    if (!(len > 0))
+    if (!(len > 0) || !isfinite(len))
         return 0;
+    for (int k = 0; k < 3; k++)
+        if (!isfinite(x[k]) || !isfinite(dir[k]))
+            return 0;
     // the family most nearly along dir; the segment crosses its columns
     // (cells around each ray) in turn, and within a column the ray's
     // intervals stand for the material (2D DDA over the column grid)

@@ -22,6 +22,7 @@ typedef struct acc {
     double max_abs, sum2, sum;
 } acc;
 
+/* one deviation into the sums */
 static void acc_add(acc *a, double d)
 {
     a->n++;
@@ -31,6 +32,7 @@ static void acc_add(acc *a, double d)
     a->sum += d;
 }
 
+/* the statistics of the sums */
 static void acc_done(const acc *a, fm_face_err *e)
 {
     e->n = a->n;
@@ -63,6 +65,7 @@ static double sym_diff(const fm_ray *p, const fm_ray *q)
     return len;
 }
 
+/* eq. 11 ray by ray: pair the ends, or count the ray as a topology change */
 int fm_stock_compare(const fm_stock *actual, const fm_stock *ideal,
                      fm_stock_diff *diff, FILE *csv, fm_error *err)
 {
@@ -103,8 +106,8 @@ int fm_stock_compare(const fm_stock *actual, const fm_stock *ideal,
                     acc_add(&all, d);
                     sum_abs += fabs(d);
                     if (csv)
-                        fprintf(csv, "%c,%d,%d,%.17g,%.17g,%.17g\n", "xyz"[a], iu,
-                                iv, vi[m], va[m], d);
+                        fprintf(csv, "%c,%d,%d,%.17g,%.17g,%.17g\n",
+                                "xyz"[a], iu, iv, vi[m], va[m], d);
                 }
             }
         }

@@ -30,8 +30,19 @@
 #define FM_CUT_ROT_TOL 1e-6
 #define FM_CUT_MAX_PIECES 1024
 
-//---- small vector helpers ----
+//---- small helpers ----
 
+/* fmin/fmax without their NaN rules, so that they inline */
+static inline double min2(double a, double b)
+{
+    return a < b ? a : b;
+}
+static inline double max2(double a, double b)
+{
+    return a > b ? a : b;
+}
+
+/* a . b */
 static double dot3(const double a[3], const double b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -70,6 +81,8 @@ typedef struct sweep {
     double Dh[3];    /* Dp / |Dp| */
     double e1[3];    /* ep across Dh */
     double E2;       /* |e1|^2 */
+    int flat;        /* ray and motion across the axis: a 2D problem */
+    double seg[2];   /* then the motion in the (e, w x e) plane */
 } sweep;
 
 /* the ray's quantities relative to the sweep */
@@ -148,6 +161,63 @@ static int circle_roots(const double g0[3], const double g1[3], double g1g1,
     return 2;
 }
 
+/* intersect [*lo, *hi] with the s where (s, t) lies in the interval
+ * k0 + k1 s + k2 t in [a, b]; 0 if that leaves nothing */
+static int clip_lin(double k0, double k1, double k2, double t, double a,
+                    double b, double *lo, double *hi)
+{
+    double c = k0 + k2 * t;
+    if (fabs(k1) < 1e-300)
+        return c >= a && c <= b;
+    double s0 = (a - c) / k1, s1 = (b - c) / k1;
+    if (s0 > s1) {
+        double x = s0;
+        s0 = s1;
+        s1 = x;
+    }
+    *lo = max2(*lo, s0);
+    *hi = min2(*hi, s1);
+    return *hi >= *lo;
+}
+
+/* the u-range [*u0, *u1] of the row at v = y inside the stadium of radius
+ * r around the segment P0-P1 (coordinates (u, v)); 0 if the row misses */
+static int stadium_row(const double P0[2], const double P1[2], double r,
+                       double y, double *u0, double *u1)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    // the end discs
+    for (int k = 0; k < 2; k++) {
+        const double *c = k ? P1 : P0;
+        double dy = y - c[1], h2 = r * r - dy * dy;
+        if (h2 >= 0) {
+            double hw = sqrt(h2);
+            lo = min2(lo, c[0] - hw);
+            hi = max2(hi, c[0] + hw);
+        }
+    }
+    // the rectangle between them
+    double d[2] = {P1[0] - P0[0], P1[1] - P0[1]};
+    double l = sqrt(d[0] * d[0] + d[1] * d[1]);
+    if (l > 0) {
+        double e[2] = {d[0] / l, d[1] / l};
+        double a = -INFINITY, b = INFINITY;
+        // along: (u - P0u) e0 + (y - P0v) e1 in [0, l]
+        if (clip_lin(-P0[0] * e[0] - P0[1] * e[1], e[0], e[1], y, 0, l, &a,
+                     &b) &&
+            clip_lin(P0[0] * e[1] - P0[1] * e[0], -e[1], e[0], y, -r, r, &a,
+                     &b)) {
+            lo = min2(lo, a);
+            hi = max2(hi, b);
+        }
+    }
+    if (!(hi >= lo))
+        return 0;
+    *u0 = lo;
+    *u1 = hi;
+    return 1;
+}
+
 /* the exact interval [*s0, *s1] of the ray inside the swept solid; 0 if
  * the ray misses it */
 static int ray_sweep(const sweep *w, const double o[3], double *s0,
@@ -157,6 +227,22 @@ static int ray_sweep(const sweep *w, const double o[3], double *s0,
     double c[3] = {o[0] - w->P[0], o[1] - w->P[1], o[2] - w->P[2]};
     rc.cw = dot3(c, w->w);
     axpy3(rc.cp, c, -rc.cw, w->w);
+    if (w->flat) {
+        // the ray lies in one plane across the axis, where the solid's
+        // section is the disc swept along the motion: a stadium
+        if (rc.cw < -FM_STOCK_EPS || rc.cw > w->len + FM_STOCK_EPS)
+            return 0;
+        double n[3] = {w->w[(w->a + 1) % 3], w->w[(w->a + 2) % 3]};
+        // w x e in the (e, n) plane: only the offset along it matters
+        double ce = rc.cp[w->a];
+        double cn = rc.cp[(w->a + 2) % 3] * n[0] - rc.cp[(w->a + 1) % 3] * n[1];
+        double zero[2] = {0, 0}, u0, u1;
+        if (!stadium_row(zero, w->seg, w->r, cn, &u0, &u1))
+            return 0;
+        *s0 = u0 - ce;
+        *s1 = u1 - ce;
+        return 1;
+    }
 
     double lam[16];
     int nl = 0;
@@ -264,6 +350,13 @@ static void sweep_family(sweep *w, int a)
         axpy3(w->Dpp, w->Dp, -dot3(w->Dp, w->ep) / w->A, w->ep);
     }
     w->Cpp = dot3(w->Dpp, w->Dpp);
+    w->flat = !w->slab_s && fabs(w->Dw) < 1e-15;
+    if (w->flat) {
+        // coordinates along e and along w x e
+        int a1 = (a + 1) % 3, a2 = (a + 2) % 3;
+        w->seg[0] = w->Dp[a];
+        w->seg[1] = w->Dp[a2] * w->w[a1] - w->Dp[a1] * w->w[a2];
+    }
     w->sext = 0;
     if (!w->par && w->Cp > 1e-30) {
         double n = sqrt(w->Cp);
@@ -293,10 +386,13 @@ static int cell_range(const fm_stock *s, int b, double x0, double x1, int *i0,
     return 1;
 }
 
-/* 1 if the ray holds material strictly inside (x0, x1) */
+/* 1 if the ray holds material inside (x0, x1) by more than the box's
+ * margin: a floor or wall the tool only touches is no work */
 static int ray_has(const fm_ray *r, double x0, double x1)
 {
     const double *v = fm_ray_cv(r);
+    x0 += 2 * FM_STOCK_EPS;
+    x1 -= 2 * FM_STOCK_EPS;
     for (int m = 0; m < r->n; m++)
         if (v[2 * m + 1] > x0 && v[2 * m] < x1)
             return 1;
@@ -339,12 +435,25 @@ static void cut_translation(fm_stock *s, const double P0[3],
             !cell_range(s, v, lo[v], hi[v], &iv0, &iv1))
             continue;
         sweep_family(&sw, a);
+        // rays along the axis see the sweep as a stadium: only the rays
+        // inside it need a look (the margin covers a slightly tilted axis)
+        double sp0[2] = {P0[u], P0[v]}, sp1[2] = {P1[u], P1[v]};
+        double rr = r + 2 * FM_STOCK_EPS + len * sqrt(sw.A);
         double o[3];
         o[a] = 0;
         for (int iv = iv0; iv <= iv1; iv++) {
             o[v] = s->c[v][iv];
+            int ju0 = iu0, ju1 = iu1;
+            if (sw.par) {
+                double x0, x1;
+                if (!stadium_row(sp0, sp1, rr, o[v], &x0, &x1) ||
+                    !cell_range(s, u, x0, x1, &ju0, &ju1))
+                    continue;
+                ju0 = ju0 > iu0 ? ju0 : iu0;
+                ju1 = ju1 < iu1 ? ju1 : iu1;
+            }
             fm_ray *row = f->ray + (size_t)f->nu * (size_t)iv;
-            for (int iu = iu0; iu <= iu1; iu++) {
+            for (int iu = ju0; iu <= ju1; iu++) {
                 fm_ray *ray = row + iu;
                 // most rays in the box hold no material where the tool is
                 if (!ray_has(ray, lo[a], hi[a]))
@@ -371,6 +480,7 @@ static int unit3(double u[3], const double v[3])
     return 1;
 }
 
+/* remove the sweep from a to b: one translation, or pieces of a turn */
 void fm_stock_cut(fm_stock *s, const fm_cyl *a, const fm_cyl *b)
 {
     double wa[3], wb[3];
@@ -382,7 +492,8 @@ void fm_stock_cut(fm_stock *s, const fm_cyl *a, const fm_cyl *b)
         if (!isfinite(a->tip[k]) || !isfinite(b->tip[k]))
             return;
     double cs = dot3(wa, wb);
-    double cr[3] = {wa[1] * wb[2] - wa[2] * wb[1], wa[2] * wb[0] - wa[0] * wb[2],
+    double cr[3] = {wa[1] * wb[2] - wa[2] * wb[1],
+                    wa[2] * wb[0] - wa[0] * wb[2],
                     wa[0] * wb[1] - wa[1] * wb[0]};
     double sn = sqrt(dot3(cr, cr));
     double ang = atan2(sn, cs);

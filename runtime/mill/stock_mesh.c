@@ -42,6 +42,7 @@ static double node_x(const fm_stock *s, int a, int I)
     return s->lo[a] + (I - 0.5) * s->d[a];
 }
 
+/* the ray of family a at (iu, iv) */
 static const fm_ray *ray_at(const fm_stock *s, int a, int iu, int iv)
 {
     const fm_family *f = &s->fam[a];
@@ -118,6 +119,11 @@ static void cell_vertex(mesher *m, int I, int J, int K, float p[3])
     int cnt = 0;
     // occupancy of corner (di, dj, dk)
 #define OCC(di, dj, dk) m->occ[dk][(size_t)(J + (dj)) * m->px + I + (di)]
+    // most cells are all inside or all outside: no vertex
+    int nin = OCC(0, 0, 0) + OCC(1, 0, 0) + OCC(0, 1, 0) + OCC(1, 1, 0) +
+              OCC(0, 0, 1) + OCC(1, 0, 1) + OCC(0, 1, 1) + OCC(1, 1, 1);
+    if (nin == 0 || nin == 8)
+        return;
     for (int a = 0; a < 3; a++) {
         for (int e = 0; e < 4; e++) {
             int d[3];
@@ -146,6 +152,7 @@ static void cell_vertex(mesher *m, int I, int J, int K, float p[3])
                                                            (int[]){I, J, K}[b]);
 }
 
+/* x as 4 little-endian bytes */
 static void put_f32(unsigned char *b, float x)
 {
     uint32_t u;
@@ -192,6 +199,7 @@ static void put_quad(mesher *m, const float *q0, const float *q1,
     }
 }
 
+/* the surface, swept in z layers, then the triangle count in the header */
 int fm_stock_write_stl(const fm_stock *s, FILE *f, fm_error *err)
 {
     mesher m;

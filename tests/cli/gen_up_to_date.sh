@@ -7,6 +7,24 @@ fm=${FM_FLEXMILL:?}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
+# the command line itself: help, usage errors (2), unwritable output (1)
+expect() { # expected-code command...
+  local want=$1 rc=0
+  shift
+  "$@" >/dev/null 2>&1 || rc=$?
+  if [ "$rc" -ne "$want" ]; then
+    echo "FAIL: '$*' exited $rc, expected $want" >&2
+    exit 1
+  fi
+}
+model1="$src/models/$(ls "$src/models" | grep '\.yaml$' | head -1)"
+expect 0 "$fm" gen --help
+expect 2 "$fm" gen
+expect 2 "$fm" gen "$model1" --max-stmts 0
+expect 2 "$fm" gen "$model1" --bogus
+expect 2 "$fm" gen "$tmp/no-such-model.yaml"
+expect 1 "$fm" gen "$model1" -o /proc/flexmill-cannot-write
+
 for m in "$src"/models/*.yaml; do
   "$fm" gen "$m" -o "$tmp" 2>"$tmp/log" || {
     cat "$tmp/log" >&2
@@ -38,8 +56,7 @@ for f in "$src"/generated/*.c "$src"/generated/*.h; do
 done
 
 # regeneration is deterministic: a second run gives the same bytes
-"$fm" gen "$src/models/$(ls "$src/models" | grep '\.yaml$' | head -1)" \
-  -o "$tmp/again" 2>/dev/null
+"$fm" gen "$model1" -o "$tmp/again" 2>/dev/null
 for f in "$tmp"/again/*; do
   cmp -s "$f" "$tmp/$(basename "$f")" || {
     echo "FAIL: $(basename "$f") differs between two runs" >&2
