@@ -300,8 +300,12 @@ static int name_ok(const char *s)
         "else", "enum", "extern", "float", "for", "goto", "if", "inline",
         "int", "long", "register", "restrict", "return", "short", "signed",
         "sizeof", "static", "struct", "switch", "typedef", "union",
-        "unsigned", "void", "volatile", "while", "NAN", "INFINITY",
-        "HUGE_VAL", "FM_CHUNK",
+        "unsigned", "void", "volatile", "while", "FM_CHUNK",
+        // macros of <math.h>, which would expand inside a declaration
+        "NAN", "INFINITY", "HUGE", "HUGE_VAL", "HUGE_VALF", "HUGE_VALL",
+        "MAXFLOAT", "DOMAIN", "SING", "OVERFLOW", "UNDERFLOW", "TLOSS",
+        "PLOSS", "isnan", "isinf", "isfinite", "isnormal", "signbit",
+        "fpclassify", "math_errhandling", "isgreater", "isless",
     };
     size_t n = strlen(s);
     if (n == 0 || n >= 40 || !((s[0] >= 'a' && s[0] <= 'z') ||
@@ -315,6 +319,8 @@ static int name_ok(const char *s)
     }
     if (s[0] == 't' && strspn(s + 1, "0123456789") == n - 1)
         return 0; // the emitter's own names
+    if (!strncmp(s, "M_", 2) || !strncmp(s, "FP_", 3) || !strncmp(s, "MATH_", 5))
+        return 0;
     for (size_t i = 0; i < sizeof reserved / sizeof reserved[0]; i++)
         if (!strcmp(s, reserved[i]))
             return 0;

@@ -185,6 +185,11 @@ fm_ex fm_ex_const(fm_expool *x, double v)
 // the variable q[i], qd[i], qdd[i] or p[i]
 fm_ex fm_ex_var(fm_expool *x, enum fm_exop kind, int index)
 {
+    if (kind < FM_EX_Q || kind > FM_EX_P || index < 0) {
+        // a generator bug, not bad input: no later pass could cope with it
+        fprintf(stderr, "flexmill: fm_ex_var(kind %d, index %d)\n", kind, index);
+        abort();
+    }
     return intern(x, kind, -1, -1, index, 0);
 }
 

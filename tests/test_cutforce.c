@@ -413,8 +413,18 @@ static void test_vibrating_tool(void **state)
         vib(phi / omega, v);
         double pose[12] = {x1 + adv * phi + v[0], v[1], 0, 0, -1, 0, 1, 0, 0,
                            0, 0, 1};
-        fm_mill_out o;
+        // trial evaluations (an integrator's stages) change nothing, and
+        // probe what the step then returns
+        fm_mill_out o, trial, same;
+        double off[12];
+        memcpy(off, pose, sizeof off);
+        off[0] += 3e-6;
+        fm_mill_probe(m, off, phi + 0.3 * step, &trial);
+        fm_mill_probe(m, pose, phi, &same);
         fm_mill_step(m, pose, phi, &o);
+        assert_memory_equal(same.force, o.force, sizeof o.force);
+        assert_memory_equal(same.moment, o.moment, sizeof o.moment);
+        assert_int_equal(same.engaged, o.engaged);
         if (i < settle)
             continue;
         double ref[3], ref0[3], d = 0;

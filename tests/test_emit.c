@@ -59,6 +59,8 @@ static void build_dyn(fm_dyn *d, uint64_t seed)
     fm_ex_hint(x, common[0], "R1_11");
     fm_ex_hint(x, common[1], "R1_11"); // a duplicate hint must not clash
     fm_ex_hint(x, common[2], "t1");    // nor one that looks like ours
+    fm_ex_hint(x, common[3], "M_PI");  // nor a macro of <math.h>
+    fm_ex_hint(x, common[4], "double"); // nor a keyword
     int sizes[FM_NQUANT] = {NDOF * NDOF, NDOF, NDOF, NDOF, 12, 6 * NDOF, 6,
                             3 * 2};
     for (int k = 0; k < FM_NQUANT; k++) {
@@ -209,6 +211,15 @@ static void test_chunks(void **state)
     fm_dyn_free(&d);
 }
 
+// every chunk size gives the same numbers, down to one statement a chunk
+static void test_chunk_sizes(void **state)
+{
+    (void)state;
+    int sizes[] = {1, 2, 5, 17, 64};
+    for (size_t i = 0; i < sizeof sizes / sizeof sizes[0]; i++)
+        check_against_eval(sizes[i]);
+}
+
 // same input, same bytes: also from a second pool built the same way
 static void test_deterministic(void **state)
 {
@@ -341,6 +352,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_compile_eval),  cmocka_unit_test(test_chunks),
+        cmocka_unit_test(test_chunk_sizes),
         cmocka_unit_test(test_deterministic), cmocka_unit_test(test_op_counts),
         cmocka_unit_test(test_qdd_refused),   cmocka_unit_test(test_deep_chain),
     };

@@ -247,33 +247,37 @@ static void test_floor_exact(void **state)
     fm_stock_free(s);
 }
 
-// a side wall at x = x0 -+ r: the x-dexel ends exact
+// a side wall at x = x0 -+ r: the x-dexel ends exact, by the planar path
+// (motion across the axis) and by the general one (a ramp of 1e-13 m)
 static void test_wall_exact(void **state)
 {
     (void)state;
     double h = 0.25 * MM, r = 2.75 * MM, x0 = 11.1 * MM, zt = 4 * MM;
-    fm_stock *s = block(25 * MM, 20 * MM, 8 * MM, h);
-    // a slot along y through the whole block
-    fm_cyl a = vcyl(x0, -5 * MM, zt, r), b = vcyl(x0, 25 * MM, zt, r);
-    fm_stock_cut(s, &a, &b);
-    int checked = 0;
-    for (int k = 0; k < s->n[2]; k++) {
-        for (int j = 0; j < s->n[1]; j++) {
-            const fm_ray *rr = ray(s, 0, j, k);
-            const double *v = fm_ray_cv(rr);
-            if (s->c[2][k] < zt) {
-                assert_int_equal(rr->n, 1);
-                continue;
+    for (int ramp = 0; ramp < 2; ramp++) {
+        fm_stock *s = block(25 * MM, 20 * MM, 8 * MM, h);
+        // a slot along y through the whole block
+        fm_cyl a = vcyl(x0, -5 * MM, zt, r), b = vcyl(x0, 25 * MM, zt, r);
+        b.tip[2] += ramp * 1e-13;
+        fm_stock_cut(s, &a, &b);
+        int checked = 0;
+        for (int k = 0; k < s->n[2]; k++) {
+            for (int j = 0; j < s->n[1]; j++) {
+                const fm_ray *rr = ray(s, 0, j, k);
+                const double *v = fm_ray_cv(rr);
+                if (s->c[2][k] < zt) {
+                    assert_int_equal(rr->n, 1);
+                    continue;
+                }
+                assert_int_equal(rr->n, 2);
+                assert_true(v[0] == 0 && v[3] == 25 * MM);
+                assert_near(v[1], x0 - r, 1e-12);
+                assert_near(v[2], x0 + r, 1e-12);
+                checked++;
             }
-            assert_int_equal(rr->n, 2);
-            assert_true(v[0] == 0 && v[3] == 25 * MM);
-            assert_true(fabs(v[1] - (x0 - r)) <= 1e-12);
-            assert_true(fabs(v[2] - (x0 + r)) <= 1e-12);
-            checked++;
         }
+        assert_true(checked > 100);
+        fm_stock_free(s);
     }
-    assert_true(checked > 100);
-    fm_stock_free(s);
 }
 
 // the exact interval of every ray through tilted, moving cutters, checked
@@ -584,6 +588,8 @@ static void test_compare_offset(void **state)
         }
     }
     fclose(f);
+    remove(path);
+    remove(dir);
     int rows = 0;
     for (int k = 0; k < ideal->n[2]; k++)
         rows += ideal->c[2][k] > zt - dz;
@@ -630,16 +636,34 @@ static float get_f32(const unsigned char *b)
     return x;
 }
 
-/* parse a binary STL back: closed (every directed edge matched by its
- * reverse exactly once) and its enclosed volume */
-static double stl_check(FILE *f, unsigned long *ntri)
+/* how often edge k's value occurs in the sorted array e of ne edges */
+static size_t edge_count(const edge *e, size_t ne, const edge *k)
+{
+    const edge *p = bsearch(k, e, ne, sizeof(edge), cmp_edge);
+    if (!p)
+        return 0;
+    size_t i = (size_t)(p - e), lo = i, hi = i;
+    while (lo > 0 && !cmp_edge(&e[lo - 1], k))
+        lo--;
+    while (hi + 1 < ne && !cmp_edge(&e[hi + 1], k))
+        hi++;
+    return hi - lo + 1;
+}
+
+/* parse a binary STL back: closed (strict: every directed edge a->b once
+ * and b->a once, a manifold; else as many b->a as a->b, watertight) and
+ * its enclosed volume */
+static double stl_check(FILE *f, unsigned long *ntri, int strict)
 {
     rewind(f);
     unsigned char head[84];
     assert_int_equal(fread(head, 1, 84, f), 84);
     uint32_t n = get_u32(head + 80);
     *ntri = n;
-    assert_true(n > 0);
+    if (n == 0) {
+        assert_int_equal(fgetc(f), EOF);
+        return 0;
+    }
     edge *e = malloc(sizeof(edge) * 3 * (size_t)n);
     assert_non_null(e);
     double vol = 0;
@@ -663,16 +687,19 @@ static double stl_check(FILE *f, unsigned long *ntri)
         }
     }
     assert_int_equal(fgetc(f), EOF);
-    // every directed edge a->b appears once, and b->a once
     size_t ne = 3 * (size_t)n;
     qsort(e, ne, sizeof(edge), cmp_edge);
-    for (size_t k = 0; k + 1 < ne; k++)
-        assert_true(cmp_edge(&e[k], &e[k + 1]) != 0);
     for (size_t k = 0; k < ne; k++) {
         edge r;
         memcpy(r.a, e[k].b, sizeof r.a);
         memcpy(r.b, e[k].a, sizeof r.b);
-        assert_non_null(bsearch(&r, e, ne, sizeof(edge), cmp_edge));
+        if (strict) {
+            assert_true(k + 1 == ne || cmp_edge(&e[k], &e[k + 1]) != 0);
+            assert_int_equal(edge_count(e, ne, &r), 1);
+        } else {
+            assert_int_equal(edge_count(e, ne, &r),
+                             edge_count(e, ne, &e[k]));
+        }
     }
     free(e);
     return vol;
@@ -689,7 +716,7 @@ static void test_stl(void **state)
     fm_error err = {0};
     unsigned long nt;
     assert_int_equal(fm_stock_write_stl(s, f, &err), 0);
-    double v = stl_check(f, &nt);
+    double v = stl_check(f, &nt, 1);
     // Surface Nets bevels the 12 edges of the block by about a spacing
     double edges = 4 * (X + Y + Z);
     assert_near(v, fm_stock_volume(s), edges * h * h);
@@ -704,7 +731,7 @@ static void test_stl(void **state)
     fm_stock_cut(s, &c, &d);
     f = tmpfile();
     assert_int_equal(fm_stock_write_stl(s, f, &err), 0);
-    v = stl_check(f, &nt);
+    v = stl_check(f, &nt, 1);
     assert_true(nt > 1000);
     double outline = edges + 2 * (2 * M_PI * 2 * MM + 2 * 20 * MM) +
                      2 * (2 * M_PI * 2.5 * MM + 6 * MM);
@@ -728,6 +755,67 @@ static void test_stl(void **state)
     fm_stock_free(s);
 }
 
+/* the rays hold sorted, disjoint, non-empty intervals inside the block */
+static void check_rays(const fm_stock *s)
+{
+    for (int a = 0; a < 3; a++) {
+        const fm_family *f = &s->fam[a];
+        for (size_t k = 0; k < (size_t)f->nu * f->nv; k++) {
+            const fm_ray *r = &f->ray[k];
+            const double *v = fm_ray_cv(r);
+            assert_true(r->n >= 0 && (r->cap == 0) == (r->n <= FM_RAY_INLINE));
+            for (int m = 0; m < r->n; m++) {
+                assert_true(v[2 * m + 1] - v[2 * m] > FM_STOCK_EPS);
+                assert_true(v[2 * m] >= s->lo[a] && v[2 * m + 1] <= s->hi[a]);
+                if (m > 0)
+                    assert_true(v[2 * m] > v[2 * m - 1]);
+            }
+        }
+    }
+}
+
+// random 5-axis moves: the intervals stay well formed, the volume only
+// falls, a copy compares equal, and the surface stays watertight
+static void test_random_moves(void **state)
+{
+    (void)state;
+    uint64_t seed = 777;
+    fm_stock *s = block(20 * MM, 16 * MM, 12 * MM, 0.4 * MM);
+    double v = fm_stock_volume(s);
+    fm_cyl c = {{10 * MM, 8 * MM, 9 * MM}, {0, 0, 1}, 1.5 * MM, 10 * MM};
+    for (int k = 0; k < 60; k++) {
+        fm_cyl d = c;
+        for (int i = 0; i < 3; i++) {
+            d.tip[i] += fm_test_rand(&seed, -3 * MM, 3 * MM);
+            d.axis[i] += fm_test_rand(&seed, -0.05, 0.05);
+        }
+        d.tip[2] = fmin(fmax(d.tip[2], 3 * MM), 14 * MM);
+        d.r = c.r = fm_test_rand(&seed, 0.8 * MM, 2.5 * MM);
+        fm_stock_cut(s, &c, &d);
+        double vn = fm_stock_volume(s);
+        assert_true(vn <= v + 1e-18);
+        v = vn;
+        c = d;
+    }
+    assert_true(fm_stock_ok(s));
+    check_rays(s);
+    assert_true(v < 0.9 * 20 * 16 * 12 * 1e-9);
+    fm_stock *t = fm_stock_copy(s);
+    fm_stock_diff d;
+    fm_error err = {0};
+    assert_int_equal(fm_stock_compare(t, s, &d, NULL, &err), 0);
+    assert_true(d.all.max_abs == 0 && d.sum_abs[0] + d.sum_abs[1] +
+                                          d.sum_abs[2] == 0);
+    fm_stock_free(t);
+    FILE *f = tmpfile();
+    unsigned long nt;
+    assert_int_equal(fm_stock_write_stl(s, f, &err), 0);
+    stl_check(f, &nt, 0);
+    assert_true(nt > 100);
+    fclose(f);
+    fm_stock_free(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -743,6 +831,7 @@ int main(void)
         cmocka_unit_test(test_queries),
         cmocka_unit_test(test_compare_offset),
         cmocka_unit_test(test_stl),
+        cmocka_unit_test(test_random_moves),
     };
     // FM_TEST_FILTER=test_stl runs one test (cmocka wildcards)
     if (getenv("FM_TEST_FILTER"))

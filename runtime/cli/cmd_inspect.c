@@ -178,7 +178,8 @@ static int compliance(const fm_topo *t, const double *J, const double *p,
     for (int b = 0; b < t->nbody; b++) {
         int u = fm_topo_dof_of_body(t, b);
         const fm_body *y = &t->body[b];
-        if (u < 0 || y->actuated || (group && (int)y->flex != group))
+        if (u < 0 || y->actuated || y->k_param < 0 ||
+            (group && (int)y->flex != group))
             continue;
         double k = p[y->k_param];
         count++;

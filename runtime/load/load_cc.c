@@ -2,7 +2,8 @@
  * cached shared object, then dlopen it.
  *
  * The cache key hashes everything that decides the object code (source,
- * flags, compiler identity), so a hit never needs checking.  Every file
+ * flags, compiler identity, and the CPU that -march=native targets), so a
+ * hit never needs checking.  Every file
  * appears by rename only, so concurrent processes building the same key
  * each produce a complete file and the last rename wins harmlessly.
  */
@@ -124,7 +125,25 @@ static int cache_dir_of(const char *dir, char *buf, size_t size, fm_error *err)
     return fm_mkdir_p(buf, err) ? FM_FAIL : FM_OK;
 }
 
-// cache key of src as this compiler with these flags would build it
+// the CPU's model name and feature flags, hashed: -march=native code from
+// another machine sharing the cache (an NFS home) may not run here
+static uint64_t cpu_hash(uint64_t h)
+{
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    if (!f)
+        return h;
+    char line[4096];
+    int seen = 0;
+    while (seen < 2 && fgets(line, sizeof line, f))
+        if (!strncmp(line, "model name", 10) || !strncmp(line, "flags", 5)) {
+            h = fnv1a(h, line, strlen(line));
+            seen++;
+        }
+    fclose(f);
+    return h;
+}
+
+// cache key of src as this compiler with these flags would build it here
 static int cache_key(const char *src, uint64_t *key, fm_error *err)
 {
     char version[512];
@@ -140,7 +159,7 @@ static int cache_key(const char *src, uint64_t *key, fm_error *err)
         h = fnv1a(h, cc_flags[i], strlen(cc_flags[i]) + 1);
     h = fnv1a(h, FM_SYSTEM_CC, sizeof FM_SYSTEM_CC);
     h = fnv1a(h, version, strlen(version) + 1);
-    *key = h;
+    *key = cpu_hash(h);
     return FM_OK;
 }
 

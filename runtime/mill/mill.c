@@ -83,6 +83,10 @@ static double dot3(const double *a, const double *b)
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
+// min and max without libm's NaN handling (no NaN reaches them here)
+static inline double lesser(double a, double b) { return a < b ? a : b; }
+static inline double greater(double a, double b) { return a > b ? a : b; }
+
 static void cross3(const double *a, const double *b, double *c)
 {
     c[0] = a[1] * b[2] - a[2] * b[1];
@@ -232,12 +236,15 @@ static int chip_read(const fm_mill *m, const chipcell *row, double th,
                      double phi, double c[3])
 {
     double x = th / (2 * M_PI) * m->bins, fl = floor(x), f = x - fl;
-    long b = ((long)fl % m->bins + m->bins) % m->bins;
+    long b = (long)fl % m->bins;
+    b += b < 0 ? m->bins : 0;
     const double *v[4];
     double st[4];
-    for (int i = 0; i < 4; i++)
-        v[i] = cell_view(m, &row[(b + m->bins - 1 + i) % m->bins], phi,
-                         &st[i]);
+    for (int i = 0; i < 4; i++) {
+        long c = b - 1 + i; /* one bin around b: wrap without dividing */
+        c += c < 0 ? m->bins : c >= m->bins ? -m->bins : 0;
+        v[i] = cell_view(m, &row[c], phi, &st[i]);
+    }
     // pairs (b, b+1), (b+1, b+2), (b-1, b) as indices into v[]
     static const int first[3] = {1, 2, 0};
     int best = -1;
@@ -246,7 +253,7 @@ static int chip_read(const fm_mill *m, const chipcell *row, double th,
         int i = first[p];
         if (!v[i] || !v[i + 1] || fabs(st[i] - st[i + 1]) > 0.5 * m->pitch)
             continue;
-        double s0 = fmin(st[i], st[i + 1]);
+        double s0 = lesser(st[i], st[i + 1]);
         if (best < 0 || s0 > best_stamp + 0.5 * m->pitch) {
             best = p;
             best_stamp = s0;
@@ -285,7 +292,8 @@ static void chip_write(const fm_mill *m, chipcell *row, double th0,
         first = last - m->bins + 1;
     for (double x = first; x <= last; x += 1) {
         double f = (x - x0) / (x1 - x0), c[3];
-        long b = ((long)x % m->bins + m->bins) % m->bins;
+        long b = (long)x % m->bins;
+        b += b < 0 ? m->bins : 0;
         for (int i = 0; i < 3; i++)
             c[i] = c0[i] + f * (c1[i] - c0[i]);
         chipcell *cell = &row[b];
@@ -475,7 +483,7 @@ static double chip_at(const fm_mill *m, const stepframe *sf, double z,
     double cp = cos(psi), sp = sin(psi), e[3], mu[3];
     for (int i = 0; i < 3; i++)
         u[i] = cp * sf->xt[i] + sp * sf->yt[i];
-    double hmem = c->mem ? fmin(dot3(c->d, u), m->radius) : m->radius;
+    double hmem = c->mem ? lesser(dot3(c->d, u), m->radius) : m->radius;
     if (hmem <= 0)
         return 0;
     for (int i = 0; i < 3; i++) {
@@ -507,8 +515,10 @@ static void add_force(const fm_mill *m, const stepframe *sf, double z,
         M[i] += mom[i];
 }
 
-void fm_mill_step(fm_mill *m, const double pose[12], double phi,
-                  fm_mill_out *out)
+// the force at a pose; commit: also record the sweep in the chip memory,
+// the pose for removal, and remove
+static void evaluate(fm_mill *m, const double pose[12], double phi,
+                     fm_mill_out *out, int commit)
 {
     stepframe sf = {.tip = pose,
                     .xt = {pose[3], pose[6], pose[9]},
@@ -520,10 +530,12 @@ void fm_mill_step(fm_mill *m, const double pose[12], double phi,
     // local sums: the compiler cannot keep *out in registers across calls
     double F[3] = {0, 0, 0}, M[3] = {0, 0, 0}, hmax = 0;
     int engaged = 0;
-    if (!m->have_ref)
+    // a probe before the first step finds an empty memory: no reference
+    if (!m->have_ref && commit)
         set_reference(m, xt, yt);
     // rotation of the tool frame about its axis since the reference
-    double delta = atan2(dot3(xt, m->yref), dot3(xt, m->xref));
+    double delta = m->have_ref ? atan2(dot3(xt, m->yref), dot3(xt, m->xref))
+                               : 0;
     sf.delta = delta;
     double s0, s1;
     int k0 = 0, k1 = -1;
@@ -554,9 +566,9 @@ void fm_mill_step(fm_mill *m, const double pose[12], double phi,
             if (sc->mem) {
                 for (int i = 0; i < 3; i++)
                     sc->d[i] = c[i] - cm[i];
-                hmem = fmin(dot3(sc->d, u), R);
+                hmem = lesser(dot3(sc->d, u), R);
             }
-            if (m->have_prev) {
+            if (commit && m->have_prev) {
                 double th0 = m->prev_phi + j * m->pitch - m->kbeta * z +
                              s * m->prev_delta;
                 double c0[3];
@@ -593,7 +605,7 @@ void fm_mill_step(fm_mill *m, const double pose[12], double phi,
                     for (int i = 0; i < 3; i++)
                         u[i] = cp * xt[i] + sp * yt[i];
                     add_force(m, &sf, (k + 0.5) * dz, dz, sc->h, u, F, M);
-                    hmax = fmax(hmax, sc->h);
+                    hmax = greater(hmax, sc->h);
                     cutting = 1;
                 }
             } else {
@@ -602,11 +614,11 @@ void fm_mill_step(fm_mill *m, const double pose[12], double phi,
                     double h = chip_at(m, &sf, z, a0, sc, u);
                     if (h > 0) {
                         add_force(m, &sf, z, dz / FM_MILL_SUB, h, u, F, M);
-                        hmax = fmax(hmax, h);
+                        hmax = greater(hmax, h);
                         cutting = 1;
                     }
                 }
-                m->slices += FM_MILL_SUB;
+                m->slices += commit ? FM_MILL_SUB : 0;
             }
             double cn = cp * m->cos_dk - sp * m->sin_dk;
             sp = sp * m->cos_dk + cp * m->sin_dk;
@@ -614,11 +626,13 @@ void fm_mill_step(fm_mill *m, const double pose[12], double phi,
         }
         engaged += cutting;
     }
-    m->slices += (long)m->cfg.tool.teeth * (k1 - k0 + 1);
     memcpy(out->force, F, sizeof F);
     memcpy(out->moment, M, sizeof M);
     out->engaged = engaged;
     out->h_max = hmax;
+    if (!commit)
+        return;
+    m->slices += (long)m->cfg.tool.teeth * (k1 - k0 + 1);
     memcpy(m->prev_tip, tip, sizeof m->prev_tip);
     memcpy(m->prev_axis, a, sizeof m->prev_axis);
     m->prev_phi = phi;
@@ -628,4 +642,16 @@ void fm_mill_step(fm_mill *m, const double pose[12], double phi,
     m->steps++;
     if (m->steps % m->cfg.removal_every == 0)
         remove_behind(m, phi);
+}
+
+void fm_mill_step(fm_mill *m, const double pose[12], double phi,
+                  fm_mill_out *out)
+{
+    evaluate(m, pose, phi, out, 1);
+}
+
+void fm_mill_probe(fm_mill *m, const double pose[12], double phi,
+                   fm_mill_out *out)
+{
+    evaluate(m, pose, phi, out, 0);
 }

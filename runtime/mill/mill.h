@@ -89,6 +89,12 @@ void fm_mill_free(fm_mill *m);
  * teeth (see docs/milling.md): call fm_mill_finish at the end. */
 void fm_mill_step(fm_mill *m, const double pose[12], double phi,
                   fm_mill_out *out);
+/* the force fm_mill_step would return at this pose and angle (phi not
+ * below the last step's), changing nothing: for the trial stages of an
+ * integrator between two accepted steps.  Uses scratch space in m: one
+ * fm_mill per thread. */
+void fm_mill_probe(fm_mill *m, const double pose[12], double phi,
+                   fm_mill_out *out);
 /* remove the material still pending up to the last pose */
 void fm_mill_finish(fm_mill *m);
 

@@ -133,13 +133,18 @@ int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
     double t1 = fm_now();
     r->secs_ideal = t1 - t0;
 
-    fm_mill *m = fm_mill_new(&j->mill, r->stock, err);
-    if (!m)
-        return -1;
     double omega = j->rpm * 2 * M_PI / 60;
     r->dt = j->step / omega;
     r->duration = fm_path_duration(&j->path);
+    if (!(r->duration / r->dt < 1e9)) {
+        fm_error_set(err, FM_BADINPUT, "%s: the path takes %.3g s, more "
+                     "than 10^9 time steps", j->file, r->duration);
+        return -1;
+    }
     r->steps = (long)floor(r->duration / r->dt) + 1;
+    fm_mill *m = fm_mill_new(&j->mill, r->stock, err);
+    if (!m)
+        return -1;
     fm_path_cursor cur;
     fm_path_cursor_init(&cur, &j->path);
     acc all[3] = {{0}}, cut[3] = {{0}};

@@ -232,10 +232,10 @@ static int ray_sweep(const sweep *w, const double o[3], double *s0,
         // section is the disc swept along the motion: a stadium
         if (rc.cw < -FM_STOCK_EPS || rc.cw > w->len + FM_STOCK_EPS)
             return 0;
-        double n[3] = {w->w[(w->a + 1) % 3], w->w[(w->a + 2) % 3]};
-        // w x e in the (e, n) plane: only the offset along it matters
+        // coordinates along e and (negated) along n = w x e, as w->seg
+        int a1 = (w->a + 1) % 3, a2 = (w->a + 2) % 3;
         double ce = rc.cp[w->a];
-        double cn = rc.cp[(w->a + 2) % 3] * n[0] - rc.cp[(w->a + 1) % 3] * n[1];
+        double cn = rc.cp[a2] * w->w[a1] - rc.cp[a1] * w->w[a2];
         double zero[2] = {0, 0}, u0, u1;
         if (!stadium_row(zero, w->seg, w->r, cn, &u0, &u1))
             return 0;
@@ -352,7 +352,8 @@ static void sweep_family(sweep *w, int a)
     w->Cpp = dot3(w->Dpp, w->Dpp);
     w->flat = !w->slab_s && fabs(w->Dw) < 1e-15;
     if (w->flat) {
-        // coordinates along e and along w x e
+        // coordinates along e and along -(w x e): a mirror, as in
+        // ray_sweep, leaves distances alone
         int a1 = (a + 1) % 3, a2 = (a + 2) % 3;
         w->seg[0] = w->Dp[a];
         w->seg[1] = w->Dp[a2] * w->w[a1] - w->Dp[a1] * w->w[a2];
