@@ -14,7 +14,8 @@
  *     values cross chunk boundaries;
  *  4. chunks and slots: every max_stmts statements start a new static
  *     function; a value used in a later chunk lives in w[slot], and a
- *     slot is reused once its value is dead.
+ *     slot is reused once its value is dead.  A chunk reading such a
+ *     value twice or more loads it once into a local of its name.
  * Printing counts the operators it writes, so the op counts are those of
  * the emitted code.  The printed arithmetic is the DAG's, operand for
  * operand (a + (-b) prints a - b, which IEEE gives the same result), so

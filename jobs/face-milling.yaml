@@ -23,12 +23,14 @@ spindle:
   direction: M3
 feed_per_tooth: 0.13
 stock:
-  # the block in its own frame: 100 mm along y, 2 mm are cut off its top
+  # the block in its own frame, 100 mm along y; the pass takes a 5 mm wide,
+  # 2 mm deep strip off its x = 0 edge (a_e a_p L = 1000 mm^3)
   min: [0, 0, -10]
   max: [30, 100, 0]
   spacing: 0.1
 path:
-  # tip centre; the tip is 2 mm below the top face
+  # tip centre, 2 mm below the top face; the same pass as G-code:
+  #   path: {start: [0, -8, 10], gcode: face-milling.nc}
   start: [0, -8, -2]
   moves:
     - to: [0, 108, -2]

@@ -233,6 +233,62 @@ static void test_removal_interval(void **state)
     }
 }
 
+//---- checkpoints ----
+
+// a copy of the state (and of its stock) mid-cut continues exactly as the
+// original: what the compensation needs to restart a pass near the entry
+static void test_checkpoint(void **state)
+{
+    (void)state;
+    fm_job j;
+    fm_error err = {0};
+    load(&j, "tests/data/jobs/straight.yaml");
+    fm_stock *s0 = fm_stock_block(j.stock_lo, j.stock_hi, j.spacing, &err);
+    assert_non_null(s0);
+    fm_mill *m0 = fm_mill_new(&j.mill, s0, &err), *m1 = NULL;
+    assert_non_null(m0);
+    fm_stock *s1 = NULL;
+    double dt = j.step / (j.rpm * 2 * M_PI / 60);
+    fm_path_cursor c0, c1;
+    fm_path_cursor_init(&c0, &j.path);
+    long n = 9000, split = 6000; /* the split is in the cut, y = 2.7 mm */
+    double worst = 0, peak = 0;
+    for (long i = 0; i < n; i++) {
+        if (i == split) {
+            s1 = fm_stock_copy(s0);
+            assert_non_null(s1);
+            m1 = fm_mill_copy(m0, s1, &err);
+            assert_non_null(m1);
+            c1 = c0;
+        }
+        double x[3], pose[12];
+        fm_mill_out o0, o1;
+        fm_path_at(&c0, i * dt, x);
+        fm_job_pose(x, pose);
+        fm_mill_step(m0, pose, i * j.step, &o0);
+        if (!m1)
+            continue;
+        fm_path_at(&c1, i * dt, x);
+        fm_job_pose(x, pose);
+        fm_mill_step(m1, pose, i * j.step, &o1);
+        for (int k = 0; k < 3; k++)
+            worst = fmax(worst, fabs(o0.force[k] - o1.force[k]));
+        peak = fmax(peak, fabs(o0.force[0]));
+    }
+    fm_mill_finish(m0);
+    fm_mill_finish(m1);
+    print_message("checkpoint: worst |dF| %.3g N (peak Fx %.1f N)\n", worst,
+                  peak);
+    assert_true(peak > 100);
+    assert_true(worst == 0);
+    assert_true(fm_stock_volume(s0) == fm_stock_volume(s1));
+    fm_mill_free(m0);
+    fm_mill_free(m1);
+    fm_stock_free(s0);
+    fm_stock_free(s1);
+    fm_job_free(&j);
+}
+
 //---- G-code and inline paths agree ----
 
 static void test_gcode_same_as_inline(void **state)
@@ -259,6 +315,7 @@ int main(void)
         cmocka_unit_test(test_offset_moves_wall),
         cmocka_unit_test(test_entry_exit),
         cmocka_unit_test(test_removal_interval),
+        cmocka_unit_test(test_checkpoint),
         cmocka_unit_test(test_gcode_same_as_inline),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -9,6 +9,7 @@
 #include "load.h"
 #include "out.h"
 
+// the --help text
 static void help(void)
 {
     printf("usage: flexmill mill JOB.yaml -o OUTDIR [--progress]\n\n"
@@ -39,6 +40,7 @@ static void write_row(void *ctx, double t, double phi, const fm_mill_out *o)
             o->force[0], o->force[1], o->force[2], o->engaged);
 }
 
+// {x: {mean, rms, min, max}, y: ..., z: ...}
 static void json_stats(fm_json *js, const char *key, const fm_axis_stats *s)
 {
     static const char *const ax[3] = {"x", "y", "z"};
@@ -54,6 +56,7 @@ static void json_stats(fm_json *js, const char *key, const fm_axis_stats *s)
     fm_json_end_obj(js);
 }
 
+// one face of the surface-error summary
 static void json_face(fm_json *js, const char *key, const fm_face_err *f)
 {
     fm_json_obj(js, key);
@@ -64,6 +67,7 @@ static void json_face(fm_json *js, const char *key, const fm_face_err *f)
     fm_json_end_obj(js);
 }
 
+// summary.json
 static void write_summary(FILE *f, const fm_job *j, const fm_run *r,
                           const fm_stock_diff *d, double secs_out)
 {
@@ -121,6 +125,7 @@ static FILE *open_out(fm_out *o, const char *dir, const char *name,
     return fm_out_open(o, path, err);
 }
 
+// parse, run, write the four outputs
 int cmd_mill(int argc, char **argv)
 {
     const char *job_path = NULL, *outdir = NULL;

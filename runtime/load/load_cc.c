@@ -8,6 +8,7 @@
  * each produce a complete file and the last rename wins harmlessly.
  */
 #include <dlfcn.h>
+#include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <stdint.h>
@@ -22,11 +23,29 @@
 #include "out.h"
 
 // -march=native is legitimate: the object is built on the machine using it
-// and a call without prototype must fail here as it does under tcc
+// and a call without prototype must fail here as it does under tcc.
+// cc_flags[MARCH] is replaced by -march=$FLEXMILL_CC_MARCH when that is set
+// (valgrind, for one, cannot run AVX-512 code)
 static const char *const cc_flags[] = {
     "-O2", "-march=native", "-fPIC", "-shared",
     "-Werror=implicit-function-declaration"};
 #define NFLAGS (int)(sizeof cc_flags / sizeof cc_flags[0])
+#define MARCH 1
+
+// the flags in force: cc_flags, with the -march of the environment
+static void current_flags(const char *flags[NFLAGS], char march[80])
+{
+    for (int i = 0; i < NFLAGS; i++)
+        flags[i] = cc_flags[i];
+    const char *m = getenv("FLEXMILL_CC_MARCH");
+    if (!m || !*m || strlen(m) > 60)
+        return;
+    for (const char *c = m; *c; c++) // an argument, never a shell word, but
+        if (!isalnum((unsigned char)*c) && !strchr("-_.", *c)) // keep it sane
+            return;
+    snprintf(march, 80, "-march=%s", m);
+    flags[MARCH] = march;
+}
 
 //---- helpers ----
 
@@ -155,8 +174,11 @@ static int cache_key(const char *src, uint64_t *key, fm_error *err)
     first_lines(version, 1);
     uint64_t h = 0xcbf29ce484222325ull;
     h = fnv1a(h, src, strlen(src) + 1);
+    const char *flags[NFLAGS];
+    char march[80];
+    current_flags(flags, march);
     for (int i = 0; i < NFLAGS; i++)
-        h = fnv1a(h, cc_flags[i], strlen(cc_flags[i]) + 1);
+        h = fnv1a(h, flags[i], strlen(flags[i]) + 1);
     h = fnv1a(h, FM_SYSTEM_CC, sizeof FM_SYSTEM_CC);
     h = fnv1a(h, version, strlen(version) + 1);
     *key = cpu_hash(h);
@@ -187,11 +209,14 @@ static int build_so(const char *src, const char *c_path, const char *so_path,
     }
     close(fd);
 
+    const char *flags[NFLAGS];
+    char march[80];
+    current_flags(flags, march);
     char *argv[NFLAGS + 7];
     int n = 0;
     argv[n++] = (char *)FM_SYSTEM_CC;
     for (int i = 0; i < NFLAGS; i++)
-        argv[n++] = (char *)cc_flags[i];
+        argv[n++] = (char *)flags[i];
     argv[n++] = "-o";
     argv[n++] = tmp;
     argv[n++] = (char *)c_path;

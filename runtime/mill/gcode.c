@@ -35,6 +35,7 @@ typedef struct gword {
 
 #define MAX_WORDS 32
 
+// report at (line, col) of the current file; returns -1
 static int gerr(const gstate *g, int col, fm_error *err, const char *fmt,
                 const char *what)
 {
@@ -215,6 +216,7 @@ static int run_line(gstate *g, const gword *w, int nw, fm_path *p,
     return 0;
 }
 
+// read the program line by line into moves
 int fm_gcode_load(fm_path *p, const char *file, const fm_gcode_ctx *ctx,
                   fm_error *err)
 {

@@ -11,6 +11,7 @@
 
 //---- path ----
 
+// release the moves
 void fm_path_free(fm_path *p)
 {
     free(p->move);
@@ -18,6 +19,7 @@ void fm_path_free(fm_path *p)
     p->n = p->cap = 0;
 }
 
+// append a move, growing the array
 int fm_path_add(fm_path *p, const fm_move *m, fm_error *err)
 {
     if (p->n == p->cap) {
@@ -39,12 +41,14 @@ int fm_path_add(fm_path *p, const fm_move *m, fm_error *err)
     return 0;
 }
 
+// |a - b|
 static double dist3(const double *a, const double *b)
 {
     double d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
     return sqrt(d0 * d0 + d1 * d1 + d2 * d2);
 }
 
+// time to run every move at its speed
 double fm_path_duration(const fm_path *p)
 {
     double t = 0;
@@ -56,6 +60,7 @@ double fm_path_duration(const fm_path *p)
     return t;
 }
 
+// a cursor at the start of the path
 void fm_path_cursor_init(fm_path_cursor *c, const fm_path *p)
 {
     c->p = p;
@@ -64,6 +69,7 @@ void fm_path_cursor_init(fm_path_cursor *c, const fm_path *p)
     memcpy(c->from, p->start, sizeof c->from);
 }
 
+// the point at time t, advancing the cursor (t never decreases)
 void fm_path_at(fm_path_cursor *c, double t, double x[3])
 {
     const fm_path *p = c->p;
@@ -85,6 +91,7 @@ void fm_path_at(fm_path_cursor *c, double t, double x[3])
     memcpy(x, c->from, 3 * sizeof *x);
 }
 
+// 3-axis pose: identity rotation at x
 void fm_job_pose(const double x[3], double pose[12])
 {
     static const double eye[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
@@ -149,6 +156,7 @@ static int read_point(fm_ydoc *d, yaml_node_t *n, double out[3],
     return 0;
 }
 
+// tool: diameter, teeth, helix, flute length
 static int read_tool(fm_ydoc *d, yaml_node_t *n, fm_tool *t, fm_error *err)
 {
     long teeth;
@@ -164,6 +172,7 @@ static int read_tool(fm_ydoc *d, yaml_node_t *n, fm_tool *t, fm_error *err)
     return 0;
 }
 
+// spindle: rpm and M3/M4
 static int read_spindle(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
 {
     static const char *const dirs[] = {"M3", "M4", NULL};
@@ -178,6 +187,7 @@ static int read_spindle(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
     return 0;
 }
 
+// stock: block corners, dexel spacing, placement
 static int read_stock(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
 {
     yaml_node_t *v;
@@ -210,6 +220,7 @@ static int read_stock(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
     return 0;
 }
 
+// path.moves: inline waypoints
 static int read_moves(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
 {
     if (!fm_yis_seq(n))
@@ -238,6 +249,7 @@ static int read_moves(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
     return 0;
 }
 
+// path: start, inline moves, then the G-code program
 static int read_path(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
 {
     yaml_node_t *v, *moves, *gcode;
@@ -270,6 +282,7 @@ static int read_path(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
     return 0;
 }
 
+// simulation: resolution and the what-if offset
 static int read_sim(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
 {
     yaml_node_t *v;
@@ -307,6 +320,7 @@ static int check_top(fm_ydoc *d, yaml_node_t *root, const char *const *extra,
     return fm_ymap_check(d, root, keys, err);
 }
 
+// read a job: its sections in the order that later ones depend on
 int fm_job_load(fm_job *j, const char *file, const char *const *extra,
                 fm_error *err)
 {
@@ -363,6 +377,7 @@ done:
     return rc;
 }
 
+// release what the job owns
 void fm_job_free(fm_job *j)
 {
     fm_path_free(&j->path);

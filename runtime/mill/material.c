@@ -8,6 +8,7 @@
 
 //---- tool ----
 
+// plausible sizes only: catches unit mistakes (m for mm)
 int fm_tool_check(const fm_tool *t, fm_error *err)
 {
     if (!(t->diameter > 0 && t->diameter < 1))
@@ -29,6 +30,7 @@ int fm_tool_check(const fm_tool *t, fm_error *err)
 
 //---- material ----
 
+// edge coefficients per dz whichever length the file used
 void fm_material_edge_dz(const fm_material *m, double helix, double ke_dz[3])
 {
     // ds = dz / cos(beta): a per-edge-length coefficient weighs more per dz
@@ -53,6 +55,7 @@ static int read_coef(fm_ydoc *d, yaml_node_t *root, const char *key,
     return 0;
 }
 
+// read and check a material file
 int fm_material_load(fm_material *m, const char *path, fm_error *err)
 {
     static const char *const per[] = {"dz", "ds", NULL};

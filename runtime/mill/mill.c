@@ -78,6 +78,7 @@ typedef struct slicechip {
 
 //---- small vector helpers ----
 
+// a . b
 static double dot3(const double *a, const double *b)
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -87,6 +88,7 @@ static double dot3(const double *a, const double *b)
 static inline double lesser(double a, double b) { return a < b ? a : b; }
 static inline double greater(double a, double b) { return a > b ? a : b; }
 
+// c = a x b
 static void cross3(const double *a, const double *b, double *c)
 {
     c[0] = a[1] * b[2] - a[2] * b[1];
@@ -96,6 +98,7 @@ static void cross3(const double *a, const double *b, double *c)
 
 //---- configuration ----
 
+// the resolution jobs use unless they say otherwise
 void fm_mill_cfg_defaults(fm_mill_cfg *c)
 {
     c->dir = -1;
@@ -104,6 +107,7 @@ void fm_mill_cfg_defaults(fm_mill_cfg *c)
     c->removal_every = 360;
 }
 
+// reject a configuration the state could not hold
 static int check_cfg(const fm_mill_cfg *c, fm_error *err)
 {
     if (fm_tool_check(&c->tool, err))
@@ -125,6 +129,7 @@ static int check_cfg(const fm_mill_cfg *c, fm_error *err)
     return -1;
 }
 
+// an empty chip memory and ring for a run on stock
 fm_mill *fm_mill_new(const fm_mill_cfg *cfg, fm_stock *stock, fm_error *err)
 {
     if (check_cfg(cfg, err))
@@ -171,6 +176,45 @@ nomem:
     return NULL;
 }
 
+// a deep copy of src bound to another stock
+fm_mill *fm_mill_copy(const fm_mill *src, fm_stock *stock, fm_error *err)
+{
+    fm_mill *m = fm_mill_new(&src->cfg, stock, err);
+    if (!m)
+        return NULL;
+    // the ring may have grown: match its capacity before copying it
+    if (m->ring_cap < src->ring_cap) {
+        pastpose *r = realloc(m->ring, sizeof *r * (size_t)src->ring_cap);
+        if (!r) {
+            fm_mill_free(m);
+            fm_error_set(err, FM_FAIL, "out of memory copying the milling "
+                         "state");
+            return NULL;
+        }
+        m->ring = r;
+    }
+    chipcell *mem = m->mem;
+    double(*ub)[3] = m->ub;
+    pastpose *ring = m->ring;
+    slicechip *sc = m->sc;
+    int cap = m->ring_cap > src->ring_cap ? m->ring_cap : src->ring_cap;
+    *m = *src;
+    m->stock = stock;
+    m->mem = mem;
+    m->ub = ub;
+    m->ring = ring;
+    m->sc = sc;
+    m->ring_cap = cap;
+    memcpy(m->mem, src->mem, sizeof *mem * (size_t)src->ns * (size_t)src->bins);
+    memcpy(m->ub, src->ub, sizeof *ub * (size_t)src->bins);
+    // unwrap the ring into the copy
+    for (int i = 0; i < src->ring_len; i++)
+        m->ring[i] = src->ring[(src->ring_head + i) % src->ring_cap];
+    m->ring_head = 0;
+    return m;
+}
+
+// everything fm_mill_new allocated (not the stock)
 void fm_mill_free(fm_mill *m)
 {
     if (!m)
@@ -186,6 +230,7 @@ long fm_mill_steps(const fm_mill *m) { return m->steps; }
 long fm_mill_cuts(const fm_mill *m) { return m->cuts; }
 long fm_mill_slices(const fm_mill *m) { return m->slices; }
 
+// heap held by the state
 size_t fm_mill_bytes(const fm_mill *m)
 {
     return sizeof *m + sizeof *m->mem * (size_t)m->ns * (size_t)m->bins +
@@ -312,6 +357,7 @@ static void chip_write(const fm_mill *m, chipcell *row, double th0,
 
 //---- material removal ----
 
+// ring entry k counted from the oldest
 static const pastpose *ring_at(const fm_mill *m, int k)
 {
     return &m->ring[(m->ring_head + k) % m->ring_cap];
@@ -387,6 +433,7 @@ static void cut_to(fm_mill *m, int k)
     m->ring_len -= k + 1;
 }
 
+// keep a pose for removal, growing the ring if the lag needs it
 static void ring_push(fm_mill *m, const double *tip, const double *axis,
                       double phi)
 {
@@ -426,6 +473,7 @@ static void remove_behind(fm_mill *m, double phi)
         cut_to(m, k);
 }
 
+// cut everything still pending, up to the newest pose
 void fm_mill_finish(fm_mill *m)
 {
     if (m->ring_len > 0)
@@ -644,12 +692,14 @@ static void evaluate(fm_mill *m, const double pose[12], double phi,
         remove_behind(m, phi);
 }
 
+// an accepted step: force, chip memory, removal
 void fm_mill_step(fm_mill *m, const double pose[12], double phi,
                   fm_mill_out *out)
 {
     evaluate(m, pose, phi, out, 1);
 }
 
+// a trial step: force only
 void fm_mill_probe(fm_mill *m, const double pose[12], double phi,
                    fm_mill_out *out)
 {

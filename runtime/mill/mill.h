@@ -83,6 +83,9 @@ typedef struct fm_mill fm_mill;
  * after fm_mill_free).  NULL and err on a bad configuration. */
 fm_mill *fm_mill_new(const fm_mill_cfg *cfg, fm_stock *stock, fm_error *err);
 void fm_mill_free(fm_mill *m);
+/* a checkpoint: the same state on `stock`, which must be a copy
+ * (fm_stock_copy) of src's stock at the same moment */
+fm_mill *fm_mill_copy(const fm_mill *src, fm_stock *stock, fm_error *err);
 
 /* one accepted time step at the tool pose and spindle angle phi (rad,
  * non-decreasing between calls); fills out.  The stock is cut behind the

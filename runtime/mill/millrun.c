@@ -15,6 +15,7 @@ typedef struct acc {
     long n;
 } acc;
 
+// one sample into a running min/max/sum
 static void acc_add(acc *a, double v)
 {
     if (a->n == 0 || v < a->min)
@@ -26,6 +27,7 @@ static void acc_add(acc *a, double v)
     a->n++;
 }
 
+// mean, rms, min, max of the samples
 static fm_axis_stats acc_done(const acc *a)
 {
     fm_axis_stats s = {0, 0, 0, 0};
@@ -40,6 +42,7 @@ static fm_axis_stats acc_done(const acc *a)
 
 //---- geometry of the nominal path ----
 
+// the cutter of the job with its tip at x
 static void cyl_at(const fm_job *j, const double *x, fm_cyl *c)
 {
     memcpy(c->tip, x, sizeof c->tip);
@@ -75,6 +78,7 @@ static void cut_ideal(const fm_job *j, fm_stock *ideal)
     }
 }
 
+// length of [a0, a1] inside [b0, b1]
 static double overlap(double a0, double a1, double b0, double b1)
 {
     double lo = fmax(a0, b0), hi = fmin(a1, b1);
@@ -113,6 +117,7 @@ static void expected_volume(const fm_job *j, fm_run *r)
 
 //---- the run ----
 
+// the ideal workpiece, then the pass step by step on the real one
 int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
                int progress, fm_error *err)
 {
@@ -190,6 +195,7 @@ int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
     return 0;
 }
 
+// release the workpieces of a run
 void fm_run_free(fm_run *r)
 {
     fm_stock_free(r->stock);
