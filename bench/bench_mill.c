@@ -128,10 +128,10 @@ int main(int argc, char **argv)
     const char *path = argc > 1 ? argv[1] : def;
     printf("bench_mill: %s (one core)\n", path);
     int rc = 0;
-    rc |= bench(path, 0.05e-3, 90, 1);
-    rc |= bench(path, 0.05e-3, 360, 1);
+    rc |= bench(path, 0.10e-3, 360, 1); /* the defaults */
     rc |= bench(path, 0.10e-3, 90, 1);
-    rc |= bench(path, 0.10e-3, 360, 1);
-    rc |= bench(path, 0.025e-3, 90, 1);
+    rc |= bench(path, 0.05e-3, 360, 1);
+    rc |= bench(path, 0.05e-3, 90, 1);
+    rc |= bench(path, 0.20e-3, 360, 1);
     return rc;
 }

@@ -175,6 +175,10 @@ void fm_dyn_free(fm_dyn *d)
     fm_ex_pool_free(d->pool);
     for (int k = 0; k < FM_NQUANT; k++)
         free(d->out[k]);
+    free(d->crb_S);
+    free(d->crb_F);
+    free(d->crb_parent);
+    free(d->crb_arm);
     memset(d, 0, sizeof *d);
 }
 
@@ -214,8 +218,13 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
     d->nout[FM_J_TCP] = 6 * n;
     d->nout[FM_JDQD_TCP] = 6;
     d->nout[FM_COM] = 3 * d->nbody;
+    d->crb_S = calloc(6 * n1, sizeof *d->crb_S);
+    d->crb_F = calloc(6 * n1, sizeof *d->crb_F);
+    d->crb_parent = calloc(n1, sizeof *d->crb_parent);
+    d->crb_arm = calloc(n1, sizeof *d->crb_arm);
     int ok = b.dof && b.frame && b.E && b.body && b.D && b.pd && b.root &&
-             b.F && b.W && b.S && b.I && b.hasI && b.Ic && b.IL && b.x;
+             b.F && b.W && b.S && b.I && b.hasI && b.Ic && b.IL && b.x &&
+             d->crb_S && d->crb_F && d->crb_parent && d->crb_arm;
     for (int k = 0; k < FM_NQUANT && ok; k++) {
         d->out[k] = calloc(d->nout[k] ? d->nout[k] : 1, sizeof(fm_ex));
         ok = d->out[k] != NULL;

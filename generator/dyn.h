@@ -19,6 +19,15 @@ typedef struct fm_dyn {
     int nout[FM_NQUANT];
     fm_ex *out[FM_NQUANT];      /* out[k][i]: entry i of quantity k; the
                                    layouts are those of enum fm_quantity */
+    /* M in its structured (composite rigid body) form, which the emitter
+     * prints as a loop: M_ij = M_ji = crb_S[6i..6i+5] . crb_F[6j..6j+5]
+     * (angular parts first, summed as (a0 f0 + a1 f1 + a2 f2) + (l0 g0 +
+     * l1 g1 + l2 g2)) for every ancestor i of j, i = j included, and 0
+     * elsewhere; crb_arm[j] is then added to M_jj when it is not 0.  The
+     * same values, entry by entry, are out[FM_MASS].  NULL: no such form */
+    fm_ex *crb_S, *crb_F;       /* 6 per DOF                              */
+    int *crb_parent;            /* DOF -> parent DOF, -1 for a root       */
+    double *crb_arm;            /* DOF -> armature                        */
 } fm_dyn;
 
 /* variables: q = FM_EX_Q 0..ndof-1, qd = FM_EX_QD, parameters = FM_EX_P in

@@ -271,6 +271,16 @@ void dyn_mass(dynb *b)
         const fm_body *y = &b->t->body[b->body[j]];
         if (y->actuated && y->armature != 0)
             M[j * n + j] = fm_ex_add(x, M[j * n + j], dv_k(b, y->armature));
+        // the same in the structured form that the emitter loops over
+        fm_dyn *d = b->d;
+        for (int k = 0; k < 3; k++) {
+            d->crb_S[6 * j + k] = b->S[j].a[k];
+            d->crb_S[6 * j + 3 + k] = b->S[j].l[k];
+            d->crb_F[6 * j + k] = F.a[k];
+            d->crb_F[6 * j + 3 + k] = F.l[k];
+        }
+        d->crb_parent[j] = b->pd[j];
+        d->crb_arm[j] = y->actuated ? y->armature : 0;
     }
 
     // gravity: F_j = S_j . [hc x g ; mc g], g in the reference coords

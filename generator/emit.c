@@ -508,11 +508,16 @@ void emit_put_stmt(plan *p, FILE *f, const stmt *s, const char *indent,
 {
     fputs(indent, f);
     if (s->out >= 0) {
-        p->used |= USE_OUT;
-        if (label)
+        if (label) {
+            p->used |= USE_OUT;
             fputs(label, f);
-        else
+        } else if (p->out_w >= 0) {
+            p->used |= USE_W;
+            fprintf(f, "w[%d]", p->out_w + s->out);
+        } else {
+            p->used |= USE_OUT;
             fprintf(f, "out[%d]", s->out);
+        }
         fputs(" = ", f);
         put_expr(p, f, s->node, PREC_TOP);
         fputs(";\n", f);
@@ -599,6 +604,7 @@ plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
 {
     plan *p = emit_xcalloc(1, sizeof *p);
     p->x = x;
+    p->out_w = -1;
     for (int k = 0; k < n; k++) {
         if (ex[k] < 0 || ex[k] >= fm_ex_count(x)) {
             fm_error_set(err, FM_FAIL, "emit: %s[%d] is not an expression",

@@ -73,15 +73,98 @@ typedef struct fn_stats {
     fm_ops ops;
 } fn_stats;
 
+//---- M as a loop ----
+
+// 1 if parent[] is the serial chain 0 <- 1 <- ... <- n-1
+static int is_serial(const int *parent, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (parent[i] != i - 1)
+            return 0;
+    return 1;
+}
+
+// the loop M_ij = S_i . F_j over the ancestor pairs, S at w[base] and F at
+// w[base + 6n] (the fm_dyn crb_* form), then the armatures; adds what it
+// computes to ops
+static void put_crb_loop(FILE *f, const fm_dyn *d, int base, fm_ops *ops)
+{
+    int n = d->ndof, serial = is_serial(d->crb_parent, n), npair = 0;
+    for (int j = 0; j < n; j++)
+        for (int i = j; i >= 0; i = d->crb_parent[i])
+            npair++;
+    fprintf(f, "    /* M_ij = M_ji = S_i . F_j for every ancestor i of j (i = j\n"
+               "     * included)%s: S_i = w[%d + 6i..] is the motion axis of\n"
+               "     * DOF i, F_j = w[%d + 6j..] the composite inertia of the\n"
+               "     * subtree of j times S_j.  A loop, because the %d products\n"
+               "     * are all alike and expanded they would be most of the code\n"
+               "     * fetched on every call. */\n",
+            serial ? "" : ", 0 between DOFs on different branches", base,
+            base + 6 * n, npair);
+    fputs("    {\n", f);
+    if (!serial) {
+        fputs("        static const int parent[] = {", f);
+        for (int i = 0; i < n; i++)
+            fprintf(f, "%s%s%d", i ? ", " : "",
+                    i && i % 16 == 0 ? "\n            " : "", d->crb_parent[i]);
+        fputs("};\n", f);
+        fprintf(f, "        for (int k = 0; k < %d; k++)\n"
+                   "            out[k] = 0;\n", n * n);
+    }
+    fprintf(f, "        const double *S = w + %d, *F = w + %d;\n", base,
+            base + 6 * n);
+    fprintf(f, "        for (int j = 0; j < %d; j++) {\n", n);
+    fputs("            const double *g = F + 6 * j;\n", f);
+    fputs(serial ? "            for (int i = j; i >= 0; i--) {\n"
+                 : "            for (int i = j; i >= 0; i = parent[i]) {\n", f);
+    fprintf(f, "                const double *s = S + 6 * i;\n"
+               "                const double v = (s[0] * g[0] + s[1] * g[1] + "
+               "s[2] * g[2]) +\n"
+               "                                 (s[3] * g[3] + s[4] * g[4] + "
+               "s[5] * g[5]);\n"
+               "                out[i * %d + j] = v;\n"
+               "                out[j * %d + i] = v;\n"
+               "            }\n"
+               "        }\n"
+               "    }\n", n, n);
+    ops->mul += 6L * npair;
+    ops->add += 5L * npair;
+    for (int j = 0; j < n; j++)
+        if (d->crb_arm[j] != 0) {
+            char buf[40];
+            for (int prec = 15; prec <= 17; prec++) {
+                snprintf(buf, sizeof buf, "%.*g", prec, d->crb_arm[j]);
+                if (strtod(buf, NULL) == d->crb_arm[j])
+                    break;
+            }
+            fprintf(f, "    out[%d] += %s; /* armature */\n", j * n + j, buf);
+            ops->add++;
+        }
+}
+
 // quantity k of d as C: chunks, then the public kernel
 static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
                         const char *prefix, int max_stmts, fn_stats *st,
                         fm_error *err)
 {
-    plan *p = emit_plan_build(d->pool, d->out[k], d->nout[k], max_stmts,
-                         fm_quantity_name[k], err);
+    // M with a structured form: the chunks compute S and F into w, after
+    // the chunks' own slots, and a loop forms the products
+    int crb = k == FM_MASS && d->crb_S && d->ndof > 0;
+    int nex = crb ? 12 * d->ndof : d->nout[k];
+    fm_ex *ex = d->out[k];
+    if (crb) {
+        ex = emit_xcalloc(nex, sizeof *ex);
+        memcpy(ex, d->crb_S, 6 * d->ndof * sizeof *ex);
+        memcpy(ex + 6 * d->ndof, d->crb_F, 6 * d->ndof * sizeof *ex);
+    }
+    plan *p = emit_plan_build(d->pool, ex, nex, max_stmts,
+                              fm_quantity_name[k], err);
+    if (crb)
+        free(ex);
     if (!p)
         return FM_FAIL;
+    if (crb)
+        p->out_w = p->nwork;
     char name[FM_NAME_MAX + 48];
     snprintf(name, sizeof name, "%s_%s", prefix, fm_quantity_name[k]);
     // bodies first: the op counts go into the comment above them
@@ -106,9 +189,14 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
         emit_plan_free(p);
         return FM_FAIL;
     }
+    membuf loop = {0};
+    if (crb) {
+        put_crb_loop(mb_open(&loop), d, p->out_w, &p->ops);
+        mb_close(&loop);
+    }
     st->nstmt = p->ns;
     st->nchunk = p->nchunk;
-    st->nwork = p->nwork;
+    st->nwork = crb ? p->out_w + nex : p->nwork;
     st->ops = p->ops;
 
     fprintf(f, "\n//---- %s ----\n\n", fm_quantity_name[k]);
@@ -136,9 +224,14 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
         for (int c = 0; c < p->nchunk; c++)
             fprintf(f, "    %s_%d(q, qd, p, out, w);\n", name, c);
     } else {
-        put_unused(f, p->nchunk ? used[0] : 0);
+        put_unused(f, (p->nchunk ? used[0] : 0) |
+                          (crb ? USE_OUT | USE_W : 0));
         if (p->nchunk)
             fputs(body[0].text, f);
+    }
+    if (crb) {
+        fputs(loop.text, f);
+        free(loop.text);
     }
     fputs("}\n", f);
     for (int c = 0; c < p->nchunk; c++)

@@ -30,6 +30,7 @@ typedef struct plan {
     int ns, nstmt_cap;
     int nchunk, nwork;
     int max_stmts;            /* chunk c holds statements from c*max_stmts */
+    int out_w;                /* output i goes to w[out_w + i]; -1: out[i] */
     /* printing state */
     int cur;                  /* chunk being printed                     */
     int32_t *local;           /* node -> chunk where it is a named local */

@@ -36,6 +36,6 @@ path:
     - to: [0, 108, -2]
 simulation:
   step: 1            # deg of spindle rotation per time step
-  slice: 0.05        # mm, axial slice height
+  slice: 0.1         # mm, axial slice height
   bins: 180          # chip-memory angles per revolution
   removal_every: 360 # steps between stock updates

@@ -248,10 +248,10 @@ static void check_mean(const scenario *sc)
     mean_force(&c, &g, sc->teeth, sc->ap_mm * 1e-3, st, ex, ref);
     mean_force(&c, &none, sc->teeth, sc->ap_mm * 1e-3, st, ex, cf);
     double scale = sqrt(ref[0] * ref[0] + ref[1] * ref[1] + ref[2] * ref[2]);
-    print_message("N=%d beta=%g fz=%g ae=%g %s: mean F sim (%.3f %.3f %.3f) "
-                  "%s (%.3f %.3f %.3f), closed form (%.3f %.3f %.3f) N\n",
-                  sc->teeth, sc->helix_deg, sc->feed_mm, sc->ae_mm,
-                  sc->down ? "down" : "up", sim[0], sim[1], sim[2],
+    print_message("N=%d beta=%g fz=%g ae=%g %s dz=%g: mean F sim (%.3f %.3f "
+                  "%.3f) %s (%.3f %.3f %.3f), closed form (%.3f %.3f %.3f) "
+                  "N\n", sc->teeth, sc->helix_deg, sc->feed_mm, sc->ae_mm,
+                  sc->down ? "down" : "up", sc->dz_mm, sim[0], sim[1], sim[2],
                   g.face ? "face-limited chip" : "reference", ref[0],
                   ref[1], ref[2], cf[0], cf[1], cf[2]);
     // 1% of each component, or of the resultant for a component near 0
@@ -264,7 +264,7 @@ static void check_mean(const scenario *sc)
 static void test_mean_down(void **state)
 {
     (void)state;
-    scenario s[] = {{2, 30, 0.13, 2, 5, 1, 1, 0.05},
+    scenario s[] = {{2, 30, 0.13, 2, 5, 1, 1, 0.10},
                     {2, 30, 0.05, 2, 2, 1, 1, 0.05},
                     {3, 45, 0.20, 3, 3, 1, 1, 0.05},
                     {4, 0, 0.10, 2, 5, 1, 0.1, 0.05}};
@@ -275,7 +275,7 @@ static void test_mean_down(void **state)
 static void test_mean_up(void **state)
 {
     (void)state;
-    scenario s[] = {{2, 30, 0.13, 2, 5, 0, 1, 0.05},
+    scenario s[] = {{2, 30, 0.13, 2, 5, 0, 1, 0.10},
                     {3, 45, 0.08, 3, 2.5, 0, 1, 0.05},
                     {2, 0, 0.20, 2, 1, 0, 0.1, 0.05}};
     for (size_t i = 0; i < sizeof s / sizeof *s; i++)
@@ -285,7 +285,7 @@ static void test_mean_up(void **state)
 static void test_mean_slot(void **state)
 {
     (void)state;
-    scenario s[] = {{2, 30, 0.10, 2, 10, 1, 1, 0.05},
+    scenario s[] = {{2, 30, 0.10, 2, 10, 1, 1, 0.10},
                     {4, 40, 0.05, 1, 10, 1, 1, 0.05}};
     for (size_t i = 0; i < sizeof s / sizeof *s; i++)
         check_mean(&s[i]);
@@ -332,10 +332,15 @@ static void check_inst(const scenario *sc)
 static void test_instantaneous(void **state)
 {
     (void)state;
+    // dz 0.05 mm, and the default 0.1 mm
     scenario s[] = {{2, 30, 0.13, 2, 5, 1, 1, 0.05},
                     {2, 30, 0.13, 2, 5, 0, 1, 0.05},
                     {3, 45, 0.10, 3, 10, 1, 1, 0.05},
-                    {4, 20, 0.08, 2, 2, 1, 1, 0.05}};
+                    {4, 20, 0.08, 2, 2, 1, 1, 0.05},
+                    {2, 30, 0.13, 2, 5, 1, 1, 0.10},
+                    {2, 30, 0.13, 2, 5, 0, 1, 0.10},
+                    {3, 45, 0.10, 3, 10, 1, 1, 0.10},
+                    {4, 20, 0.08, 2, 2, 1, 1, 0.10}};
     for (size_t i = 0; i < sizeof s / sizeof *s; i++)
         check_inst(&s[i]);
 }

@@ -67,6 +67,7 @@ struct fm_mill {
 // one slice of one tooth in the current step
 typedef struct slicechip {
     double h;     /* chip, m (0: not cutting) */
+    double hmem;  /* chip from the memory alone (<= 0: behind the edge) */
     double d[3];  /* c_now - c_prev: the relative motion since the last sweep */
     int mem;      /* d is valid (the angle was swept before) */
 } slicechip;
@@ -102,7 +103,7 @@ static void cross3(const double *a, const double *b, double *c)
 void fm_mill_cfg_defaults(fm_mill_cfg *c)
 {
     c->dir = -1;
-    c->dz = 0.05e-3;
+    c->dz = 0.1e-3;
     c->bins = 180;
     c->removal_every = 360;
 }
@@ -482,16 +483,14 @@ void fm_mill_finish(fm_mill *m)
 
 //---- the step ----
 
-// range [s0, s1] of heights along the axis where a slice disc can meet
-// the stock box (the disc's own extent plus a margin in which the chip
-// memory fills before the first contact); 0 if none
+// range [s0, s1] of heights along the axis where a slice disc comes
+// within `side` across and `along` along the axis of the stock box; 0 if
+// none
 static int active_range(const fm_mill *m, const double *tip,
-                        const double *a, double *s0, double *s1)
+                        const double *a, double side, double along,
+                        double *s0, double *s1)
 {
     double lo = 0, hi = m->cfg.tool.flute_len;
-    // across the axis the chip memory must fill before the first contact;
-    // along it a slice above the material never cuts
-    double side = 1e-3, along = 2 * m->cfg.dz;
     for (int i = 0; i < 3; i++) {
         double across = sqrt(fmax(0, 1 - a[i] * a[i]));
         double e = (m->radius + side) * across + along * fabs(a[i]);
@@ -585,15 +584,23 @@ static void evaluate(fm_mill *m, const double pose[12], double phi,
     double delta = m->have_ref ? atan2(dot3(xt, m->yref), dot3(xt, m->xref))
                                : 0;
     sf.delta = delta;
+    // the active slices: across the axis the chip memory must fill before
+    // the first contact; along it a slice beyond the material never cuts
     double s0, s1;
-    int k0 = 0, k1 = -1;
-    if (active_range(m, tip, a, &s0, &s1)) {
+    int k0 = 0, k1 = -1, kb = -1, kt = -1;
+    if (active_range(m, tip, a, 1e-3, 2 * dz, &s0, &s1)) {
         k0 = (int)floor(s0 / dz);
         k1 = (int)floor(s1 / dz);
         if (k0 < 0)
             k0 = 0;
         if (k1 > m->ns - 1)
             k1 = m->ns - 1;
+        // the slices holding the ends of the stock box along the axis: an
+        // engagement shorter than a slice starts or ends there
+        if (active_range(m, tip, a, 0, 0, &s0, &s1)) {
+            kb = (int)floor(s0 / dz + 1e-9);
+            kt = (int)ceil(s1 / dz - 1e-9) - 1;
+        }
     }
     for (int j = 0; j < m->cfg.tool.teeth; j++) {
         double a0 = phi + j * m->pitch, z0 = (k0 + 0.5) * dz;
@@ -625,6 +632,7 @@ static void evaluate(fm_mill *m, const double pose[12], double phi,
                 chip_write(m, row, th0, th, c0, c, m->prev_phi, phi);
             }
             sc->h = 0;
+            sc->hmem = hmem;
             if (hmem > 0) {
                 double e[3] = {c[0] + R * u[0], c[1] + R * u[1],
                                c[2] + R * u[2]};
@@ -637,7 +645,8 @@ static void evaluate(fm_mill *m, const double pose[12], double phi,
             cp = cn;
         }
         // forces; a slice whose neighbour differs in engagement holds a
-        // limit of the engaged length: evaluate it at FM_MILL_SUB heights
+        // limit of the engaged length, and so may an end of the stock
+        // box: evaluate those at FM_MILL_SUB heights
         int cutting = 0;
         psi = s * (a0 - m->kbeta * z0);
         cp = cos(psi);
@@ -647,7 +656,8 @@ static void evaluate(fm_mill *m, const double pose[12], double phi,
             int in = sc->h > 0;
             int below = k > k0 && m->sc[k - 1].h > 0;
             int above = k < k1 && m->sc[k + 1].h > 0;
-            if (in == below && in == above) {
+            int end = (k == kb || k == kt) && sc->hmem > 0;
+            if (in == below && in == above && !end) {
                 if (in) {
                     double u[3];
                     for (int i = 0; i < 3; i++)

@@ -65,7 +65,7 @@ typedef struct fm_mill_cfg {
     int removal_every; /* time steps between stock updates, >= 1 */
 } fm_mill_cfg;
 
-/* the defaults used by jobs: dz 0.05 mm, 180 bins, removal every 360 steps
+/* the defaults used by jobs: dz 0.1 mm, 180 bins, removal every 360 steps
  * (tool and material left untouched) */
 void fm_mill_cfg_defaults(fm_mill_cfg *c);
 

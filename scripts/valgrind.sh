@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Run every cmocka test executable, and the main commands, under valgrind's
+# memcheck: any error or leak fails.  Slow (tens of times slower than
+# native): run it by hand before a release, not in the timed suite.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+command -v valgrind >/dev/null || { echo "valgrind: not installed" >&2; exit 1; }
+BUILD_DIR=${BUILD_DIR:-build} bash scripts/build.sh
+b=$(cd "${BUILD_DIR:-build}" && pwd)
+
+export FM_SOURCE_DIR=$PWD FM_FLEXMILL=$b/flexmill FM_BINARY_DIR=$b
+# valgrind 3.19 cannot execute AVX-512: system-compiled kernels target a
+# portable CPU here (a separate cache key, so no native object is reused)
+export FLEXMILL_CC_MARCH=x86-64-v2
+vg=(valgrind --quiet --error-exitcode=99 --leak-check=full
+    --errors-for-leak-kinds=definite,indirect --show-leak-kinds=definite,indirect)
+
+fail=0
+for t in "$b"/tests/test_*; do
+  [ -x "$t" ] || continue
+  name=$(basename "$t")
+  if "${vg[@]}" "$t" >/tmp/fm-valgrind-$name.log 2>&1; then
+    echo "valgrind: $name clean" >&2
+  else
+    echo "valgrind: $name FAILED (see /tmp/fm-valgrind-$name.log)" >&2
+    fail=1
+  fi
+done
+tmp=$(mktemp -d)
+run() { if "${vg[@]}" "$b/flexmill" "$@" >"$tmp/log" 2>&1; then
+          echo "valgrind: flexmill $1 clean" >&2
+        else echo "valgrind: flexmill $* FAILED:" >&2; tail -20 "$tmp/log" >&2; fail=1; fi; }
+run eval models/tx200.yaml --json
+run inspect models/tx200.yaml --stiffness
+run gen models/tx200.yaml -o "$tmp/gen"
+run import-urdf models/chain40.urdf -o "$tmp/chain40.yaml"
+run mill tests/data/jobs/straight.yaml -o "$tmp/mill"
+rm -rf "$tmp"
+[ $fail -eq 0 ] && echo "valgrind: all clean" >&2
+exit $fail
