@@ -102,31 +102,61 @@ static void put_crb_loop(FILE *f, const fm_dyn *d, int base, fm_ops *ops)
             serial ? "" : ", 0 between DOFs on different branches", base,
             base + 6 * n, npair);
     fputs("    {\n", f);
-    if (!serial) {
+    if (serial) {
+        // the ancestors of j are 0..j: row j of the lower triangle is one
+        // contiguous loop over i, 4 at a time so that gcc vectorizes it
+        // (S is stored component-major for that), and column j the same
+        fprintf(f, "        const double *S = w + %d; /* S[c*%d + i]: "
+                   "component c of S_i */\n"
+                   "        const double *F = w + %d; /* F[6*j + c] */\n",
+                base, n, base + 6 * n);
+        fprintf(f, "        for (int j = 0; j < %d; j++) {\n", n);
+        fputs("            const double *g = F + 6 * j;\n", f);
+        fputs("            int i = 0;\n"
+              "            for (; i + 4 <= j + 1; i += 4)\n"
+              "                for (int k = i; k < i + 4; k++) {\n", f);
+        fprintf(f, "                    const double v = (S[k] * g[0] + S[%d + k] * g[1] + "
+                   "S[%d + k] * g[2]) +\n"
+                   "                                     (S[%d + k] * g[3] + S[%d + k] * g[4] + "
+                   "S[%d + k] * g[5]);\n"
+                   "                    out[%d * j + k] = v;\n"
+                   "                    out[%d * k + j] = v;\n"
+                   "                }\n", n, 2 * n, 3 * n, 4 * n, 5 * n, n, n);
+        fputs("            for (; i <= j; i++) {\n", f);
+        fprintf(f, "                const double v = (S[i] * g[0] + S[%d + i] * g[1] + "
+                   "S[%d + i] * g[2]) +\n"
+                   "                                 (S[%d + i] * g[3] + S[%d + i] * g[4] + "
+                   "S[%d + i] * g[5]);\n"
+                   "                out[%d * j + i] = v;\n"
+                   "                out[%d * i + j] = v;\n"
+                   "            }\n"
+                   "        }\n"
+                   "    }\n", n, 2 * n, 3 * n, 4 * n, 5 * n, n, n);
+    } else {
         fputs("        static const int parent[] = {", f);
         for (int i = 0; i < n; i++)
             fprintf(f, "%s%s%d", i ? ", " : "",
                     i && i % 16 == 0 ? "\n            " : "", d->crb_parent[i]);
         fputs("};\n", f);
+        fprintf(f, "        const double *S = w + %d; /* S[c*%d + i]: "
+                   "component c of S_i */\n"
+                   "        const double *F = w + %d; /* F[6*j + c] */\n",
+                base, n, base + 6 * n);
         fprintf(f, "        for (int k = 0; k < %d; k++)\n"
                    "            out[k] = 0;\n", n * n);
+        fprintf(f, "        for (int j = 0; j < %d; j++) {\n", n);
+        fputs("            const double *g = F + 6 * j;\n"
+              "            for (int i = j; i >= 0; i = parent[i]) {\n", f);
+        fprintf(f, "                const double v = (S[i] * g[0] + S[%d + i] * g[1] + "
+                   "S[%d + i] * g[2]) +\n"
+                   "                                 (S[%d + i] * g[3] + S[%d + i] * g[4] + "
+                   "S[%d + i] * g[5]);\n", n, 2 * n, 3 * n, 4 * n, 5 * n);
+        fprintf(f, "                out[%d * i + j] = v;\n"
+                   "                out[%d * j + i] = v;\n"
+                   "            }\n"
+                   "        }\n"
+                   "    }\n", n, n);
     }
-    fprintf(f, "        const double *S = w + %d, *F = w + %d;\n", base,
-            base + 6 * n);
-    fprintf(f, "        for (int j = 0; j < %d; j++) {\n", n);
-    fputs("            const double *g = F + 6 * j;\n", f);
-    fputs(serial ? "            for (int i = j; i >= 0; i--) {\n"
-                 : "            for (int i = j; i >= 0; i = parent[i]) {\n", f);
-    fprintf(f, "                const double *s = S + 6 * i;\n"
-               "                const double v = (s[0] * g[0] + s[1] * g[1] + "
-               "s[2] * g[2]) +\n"
-               "                                 (s[3] * g[3] + s[4] * g[4] + "
-               "s[5] * g[5]);\n"
-               "                out[i * %d + j] = v;\n"
-               "                out[j * %d + i] = v;\n"
-               "            }\n"
-               "        }\n"
-               "    }\n", n, n);
     ops->mul += 6L * npair;
     ops->add += 5L * npair;
     for (int j = 0; j < n; j++)
@@ -154,7 +184,9 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
     fm_ex *ex = d->out[k];
     if (crb) {
         ex = emit_xcalloc(nex, sizeof *ex);
-        memcpy(ex, d->crb_S, 6 * d->ndof * sizeof *ex);
+        for (int i = 0; i < d->ndof; i++) // S component-major, F by DOF
+            for (int c = 0; c < 6; c++)
+                ex[c * d->ndof + i] = d->crb_S[6 * i + c];
         memcpy(ex + 6 * d->ndof, d->crb_F, 6 * d->ndof * sizeof *ex);
     }
     plan *p = emit_plan_build(d->pool, ex, nex, max_stmts,

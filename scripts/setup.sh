@@ -9,7 +9,7 @@ packages=(
   libyaml-dev                       # robot models, jobs, materials
   libxml2-dev                       # URDF import
   liblapack-dev                     # dense factorizations
-  libcmocka-dev                     # tests
+  libcmocka-dev valgrind            # tests
 )
 
 missing=()

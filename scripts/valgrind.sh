@@ -16,26 +16,35 @@ export FLEXMILL_CC_MARCH=x86-64-v2
 vg=(valgrind --quiet --error-exitcode=99 --leak-check=full
     --errors-for-leak-kinds=definite,indirect --show-leak-kinds=definite,indirect)
 
-fail=0
+fail=0 passed=0 failed=0
 for t in "$b"/tests/test_*; do
   [ -x "$t" ] || continue
   name=$(basename "$t")
   if "${vg[@]}" "$t" >/tmp/fm-valgrind-$name.log 2>&1; then
     echo "valgrind: $name clean" >&2
+    passed=$((passed + 1))
   else
     echo "valgrind: $name FAILED (see /tmp/fm-valgrind-$name.log)" >&2
-    fail=1
+    tail -30 /tmp/fm-valgrind-$name.log >&2
+    fail=1 failed=$((failed + 1))
   fi
 done
 tmp=$(mktemp -d)
-run() { if "${vg[@]}" "$b/flexmill" "$@" >"$tmp/log" 2>&1; then
-          echo "valgrind: flexmill $1 clean" >&2
-        else echo "valgrind: flexmill $* FAILED:" >&2; tail -20 "$tmp/log" >&2; fail=1; fi; }
+run() {
+  if "${vg[@]}" "$b/flexmill" "$@" >"$tmp/log" 2>&1; then
+    echo "valgrind: flexmill $1 clean" >&2
+    passed=$((passed + 1))
+  else
+    echo "valgrind: flexmill $* FAILED:" >&2
+    tail -20 "$tmp/log" >&2
+    fail=1 failed=$((failed + 1))
+  fi
+}
 run eval models/tx200.yaml --json
 run inspect models/tx200.yaml --stiffness
 run gen models/tx200.yaml -o "$tmp/gen"
 run import-urdf models/chain40.urdf -o "$tmp/chain40.yaml"
 run mill tests/data/jobs/straight.yaml -o "$tmp/mill"
 rm -rf "$tmp"
-[ $fail -eq 0 ] && echo "valgrind: all clean" >&2
+echo "valgrind: $passed passed, $failed failed"
 exit $fail
