@@ -44,10 +44,10 @@
  *   q[39]	link40           revolute  actuated
  * parameters p[], with their defaults:
  *   (none)
- * bodies with mass: 40; work array: 983 doubles
+ * bodies with mass: 40; work array: 960 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass          1600   4494     23    7895    9438     0    78     0
+ * mass          1600   2406     13    8138    9681     0    78     0
  * h               40   1577      8    3726    4897     0    78     0
  * F_gravity       40   1221      7    2283    2850     0    80     0
  * F_spring        40     40      1       0       0     0     0     0
@@ -63,7 +63,7 @@
  * array w chain40_rigid_NWORK; kernel NAME writes chain40_rigid_NOUT_NAME values */
 #define chain40_rigid_NDOF 40
 #define chain40_rigid_NBODY 40
-#define chain40_rigid_NWORK 983
+#define chain40_rigid_NWORK 960
 #define chain40_rigid_NPARAM 0
 #define chain40_rigid_NOUT_mass 1600
 #define chain40_rigid_NOUT_h 40

@@ -11,10 +11,10 @@
  *   p[1]	d_s1_t           = 1000 (damping)
  *   p[2]	k_s2_t           = 500000 (stiffness)
  *   p[3]	d_s2_t           = 500 (damping)
- * bodies with mass: 3; work array: 0 doubles
+ * bodies with mass: 3; work array: 48 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass            16     32      1      18      24     0     6     0
+ * mass            16     67      1      67      88     0     6     0
  * h                4     17      1      10      19     0     4     0
  * F_gravity        4      4      1       0       0     0     0     0
  * F_spring         4      4      1       2       6     0     0     0
@@ -30,7 +30,7 @@
  * array w planar2r_flex_NWORK; kernel NAME writes planar2r_flex_NOUT_NAME values */
 #define planar2r_flex_NDOF 4
 #define planar2r_flex_NBODY 3
-#define planar2r_flex_NWORK 0
+#define planar2r_flex_NWORK 48
 #define planar2r_flex_NPARAM 4
 #define planar2r_flex_NOUT_mass 16
 #define planar2r_flex_NOUT_h 4

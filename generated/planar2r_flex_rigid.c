@@ -9,10 +9,10 @@
  *   p[1]	d_s1_t           = 1000 (damping)
  *   p[2]	k_s2_t           = 500000 (stiffness)
  *   p[3]	d_s2_t           = 500 (damping)
- * bodies with mass: 3; work array: 0 doubles
+ * bodies with mass: 3; work array: 24 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass             4     10      1       8       6     0     2     0
+ * mass             4     29      1      24      27     0     2     0
  * h                2      8      1       4      10     0     2     0
  * F_gravity        2      2      1       0       0     0     0     0
  * F_spring         2      2      1       0       0     0     0     0
@@ -42,24 +42,69 @@
 //---- mass ----
 
 /* mass: M(q), ndof x ndof, row-major, symmetric.
- * 4 entries, 10 statements in 1 chunk; 8 add, 6 mul, 0 div, 2 trig, 0 other */
+ * 4 entries, 29 statements in 1 chunk; 24 add, 27 mul, 0 div, 2 trig, 0 other */
 void planar2r_flex_rigid_mass(
     const double *restrict q, const double *restrict qd,
     const double *restrict p, double *restrict out, double *restrict w)
 {
     (void)qd;
     (void)p;
-    (void)w;
+    w[1] = 0;
+    w[3] = 0;
+    w[5] = 1;
+    w[7] = 0;
+    w[9] = -1;
+    w[11] = 0;
+    w[18] = 0;
+    w[19] = 0;
     const double t1 = 1 + 0.5333333333333333*cos(q[1]);
     const double S1 = sin(q[1]);
     const double t2 = 90*(t1*t1) + 25.6*(S1*S1);
-    out[0] = 44.83333333333334 + t2;
     const double Ic1_hx = 90*t1;
-    const double t3 = t2 - Ic1_hx;
-    const double F1_3 = 6.437500000000007 + t3;
-    out[1] = F1_3;
-    out[2] = F1_3;
-    out[3] = 8.437500000000007 + (t3 - (Ic1_hx - 90));
+    w[20] = 6.437500000000007 + (t2 - Ic1_hx);
+    const double Ic1_hy = 48*S1;
+    w[21] = -Ic1_hy;
+    w[22] = Ic1_hx - 90;
+    w[23] = 0;
+    w[0] = 0;
+    w[2] = 0;
+    w[4] = 1;
+    w[6] = 0;
+    w[8] = 0;
+    w[10] = 0;
+    w[12] = 0;
+    w[13] = 0;
+    w[14] = 39.83333333333334 + t2;
+    w[15] = -Ic1_hy;
+    w[16] = 50 + Ic1_hx;
+    w[17] = 0;
+    /* M_ij = M_ji = S_i . F_j for every ancestor i of j (i = j
+     * included): S_i is the motion axis of DOF i, F_j the
+     * composite inertia of the subtree of j times S_j, both
+     * computed above.  A loop, because the 3 products are all
+     * alike and expanded they would be most of the code fetched
+     * on every call. */
+    {
+        const double *S = w + 0; /* S[c*2 + i]: component c of S_i */
+        const double *F = w + 12; /* F[6*j + c] */
+        for (int j = 0; j < 2; j++) {
+            const double *g = F + 6 * j;
+            double *row = out + 2 * j;
+            int i = 0;
+            for (; i + 4 <= j + 1; i += 4)
+                for (int k = i; k < i + 4; k++)
+                    row[k] = (S[k] * g[0] + S[2 + k] * g[1] + S[4 + k] * g[2]) +
+                             (S[6 + k] * g[3] + S[8 + k] * g[4] + S[10 + k] * g[5]);
+            for (; i <= j; i++)
+                row[i] = (S[i] * g[0] + S[2 + i] * g[1] + S[4 + i] * g[2]) +
+                         (S[6 + i] * g[3] + S[8 + i] * g[4] + S[10 + i] * g[5]);
+        }
+        for (int j = 1; j < 2; j++)
+            for (int i = 0; i < j; i++)
+                out[2 * i + j] = out[2 * j + i];
+    }
+    out[0] += 5; /* armature */
+    out[3] += 2; /* armature */
 }
 
 //---- h ----
@@ -77,9 +122,9 @@ void planar2r_flex_rigid_h(
     const double t1 = qd[0]*qd[0];
     const double aL1_y = S1*t1;
     const double fL1_3 = 48*aL1_y;
+    out[1] = fL1_3;
     const double wL1_z = qd[0] + qd[1];
     out[0] = fL1_3 + (90*(C1*aL1_y) - S1*(90*(C1*t1) + 48*(wL1_z*wL1_z)));
-    out[1] = fL1_3;
 }
 
 //---- F_gravity ----

@@ -9,10 +9,10 @@
  *   p[1]	d_s1_t           = 1000 (damping)
  *   p[2]	k_s2_t           = 500000 (stiffness)
  *   p[3]	d_s2_t           = 500 (damping)
- * bodies with mass: 3; work array: 0 doubles
+ * bodies with mass: 3; work array: 24 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass             4     10      1       8       6     0     2     0
+ * mass             4     29      1      24      27     0     2     0
  * h                2      8      1       4      10     0     2     0
  * F_gravity        2      2      1       0       0     0     0     0
  * F_spring         2      2      1       0       0     0     0     0
@@ -28,7 +28,7 @@
  * array w planar2r_flex_rigid_NWORK; kernel NAME writes planar2r_flex_rigid_NOUT_NAME values */
 #define planar2r_flex_rigid_NDOF 2
 #define planar2r_flex_rigid_NBODY 3
-#define planar2r_flex_rigid_NWORK 0
+#define planar2r_flex_rigid_NWORK 24
 #define planar2r_flex_rigid_NPARAM 4
 #define planar2r_flex_rigid_NOUT_mass 4
 #define planar2r_flex_rigid_NOUT_h 2

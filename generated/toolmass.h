@@ -11,10 +11,10 @@
  *   p[1]	d_tool_x         = 4000 (damping)
  *   p[2]	k_tool_y         = 100000 (stiffness)
  *   p[3]	d_tool_y         = 4000 (damping)
- * bodies with mass: 3; work array: 0 doubles
+ * bodies with mass: 3; work array: 48 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass            16     16      1       0       0     0     0     0
+ * mass            16     50      1      52      65     0     0     0
  * h                4      4      1       0       0     0     0     0
  * F_gravity        4      4      1       0       0     0     0     0
  * F_spring         4      4      1       2       6     0     0     0
@@ -30,7 +30,7 @@
  * array w toolmass_NWORK; kernel NAME writes toolmass_NOUT_NAME values */
 #define toolmass_NDOF 4
 #define toolmass_NBODY 3
-#define toolmass_NWORK 0
+#define toolmass_NWORK 48
 #define toolmass_NPARAM 4
 #define toolmass_NOUT_mass 16
 #define toolmass_NOUT_h 4

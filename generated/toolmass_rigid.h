@@ -9,10 +9,10 @@
  *   p[1]	d_tool_x         = 4000 (damping)
  *   p[2]	k_tool_y         = 100000 (stiffness)
  *   p[3]	d_tool_y         = 4000 (damping)
- * bodies with mass: 3; work array: 0 doubles
+ * bodies with mass: 3; work array: 24 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass             4      4      1       0       0     0     0     0
+ * mass             4     24      1      15      20     0     0     0
  * h                2      2      1       0       0     0     0     0
  * F_gravity        2      2      1       0       0     0     0     0
  * F_spring         2      2      1       0       0     0     0     0
@@ -28,7 +28,7 @@
  * array w toolmass_rigid_NWORK; kernel NAME writes toolmass_rigid_NOUT_NAME values */
 #define toolmass_rigid_NDOF 2
 #define toolmass_rigid_NBODY 3
-#define toolmass_rigid_NWORK 0
+#define toolmass_rigid_NWORK 24
 #define toolmass_rigid_NPARAM 4
 #define toolmass_rigid_NOUT_mass 4
 #define toolmass_rigid_NOUT_h 2

@@ -112,10 +112,10 @@
  *   p[66]	d_link6_x        = 450 (damping)
  *   p[67]	k_link6_y        = 450000 (stiffness)
  *   p[68]	d_link6_y        = 450 (damping)
- * bodies with mass: 15; work array: 557 doubles
+ * bodies with mass: 15; work array: 720 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass          1600   3083     16    3672    4742     0    78     0
+ * mass          1600   1217      7    5378    6820     0    78     0
  * h               40    642      4     783    1185     0    76     0
  * F_gravity       40    363      2     332     640     0    78     0
  * F_spring        40     40      1      34     102     0     0     0
@@ -131,7 +131,7 @@
  * array w tx200_NWORK; kernel NAME writes tx200_NOUT_NAME values */
 #define tx200_NDOF 40
 #define tx200_NBODY 15
-#define tx200_NWORK 557
+#define tx200_NWORK 720
 #define tx200_NPARAM 69
 #define tx200_NOUT_mass 1600
 #define tx200_NOUT_h 40

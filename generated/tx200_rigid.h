@@ -78,10 +78,10 @@
  *   p[66]	d_link6_x        = 450 (damping)
  *   p[67]	k_link6_y        = 450000 (stiffness)
  *   p[68]	d_link6_y        = 450 (damping)
- * bodies with mass: 15; work array: 0 doubles
+ * bodies with mass: 15; work array: 72 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass            36    161      1     195     247     0     8     0
+ * mass            36    168      1     277     344     0     8     0
  * h                6     98      1     131     205     0    10     0
  * F_gravity        6     27      1      34      50     0     8     0
  * F_spring         6      6      1       0       0     0     0     0
@@ -97,7 +97,7 @@
  * array w tx200_rigid_NWORK; kernel NAME writes tx200_rigid_NOUT_NAME values */
 #define tx200_rigid_NDOF 6
 #define tx200_rigid_NBODY 15
-#define tx200_rigid_NWORK 0
+#define tx200_rigid_NWORK 72
 #define tx200_rigid_NPARAM 69
 #define tx200_rigid_NOUT_mass 36
 #define tx200_rigid_NOUT_h 6

@@ -5,6 +5,10 @@
  * on one huge basic block; temporaries that cross chunks live in the
  * caller's work array, which also bounds the stack.  Only <math.h> is
  * needed by the output.
+ *
+ * M, when fm_dyn has its composite-rigid-body form (crb_*), is S and F in
+ * straight lines, then a loop over the ancestor pairs (emit_file.c): the
+ * products are all alike, and expanded they are most of the code.
  */
 #ifndef FM_EMIT_H
 #define FM_EMIT_H
@@ -38,5 +42,13 @@ void fm_code_free(fm_code *c);
  * the rigid (rigid = 1) model; prefix is t->name or t->name + "_rigid" */
 int fm_generate(const fm_topo *t, int rigid, const fm_emit_opts *opts,
                 fm_code *out, fm_error *err);
+
+/* fm_emit and fm_generate with M entry by entry even where fm_dyn has its
+ * loop form (crb_*): libtcc runs straight-line code faster than loops */
+int fm_emit_expanded(const fm_topo *t, const fm_dyn *d, const char *prefix,
+                     const fm_emit_opts *opts, fm_code *out, fm_error *err);
+int fm_generate_expanded(const fm_topo *t, int rigid,
+                         const fm_emit_opts *opts, fm_code *out,
+                         fm_error *err);
 
 #endif

@@ -94,44 +94,41 @@ static void put_crb_loop(FILE *f, const fm_dyn *d, int base, fm_ops *ops)
         for (int i = j; i >= 0; i = d->crb_parent[i])
             npair++;
     fprintf(f, "    /* M_ij = M_ji = S_i . F_j for every ancestor i of j (i = j\n"
-               "     * included)%s: S_i = w[%d + 6i..] is the motion axis of\n"
-               "     * DOF i, F_j = w[%d + 6j..] the composite inertia of the\n"
-               "     * subtree of j times S_j.  A loop, because the %d products\n"
-               "     * are all alike and expanded they would be most of the code\n"
-               "     * fetched on every call. */\n",
-            serial ? "" : ", 0 between DOFs on different branches", base,
-            base + 6 * n, npair);
+               "     * included)%s: S_i is the motion axis of DOF i, F_j the\n"
+               "     * composite inertia of the subtree of j times S_j, both\n"
+               "     * computed above.  A loop, because the %d products are all\n"
+               "     * alike and expanded they would be most of the code fetched\n"
+               "     * on every call. */\n",
+            serial ? "" : ", 0 between DOFs on different branches", npair);
     fputs("    {\n", f);
     if (serial) {
         // the ancestors of j are 0..j: row j of the lower triangle is one
         // contiguous loop over i, 4 at a time so that gcc vectorizes it
-        // (S is stored component-major for that), and column j the same
+        // (S is stored component-major for that); then M is mirrored
         fprintf(f, "        const double *S = w + %d; /* S[c*%d + i]: "
                    "component c of S_i */\n"
                    "        const double *F = w + %d; /* F[6*j + c] */\n",
                 base, n, base + 6 * n);
         fprintf(f, "        for (int j = 0; j < %d; j++) {\n", n);
         fputs("            const double *g = F + 6 * j;\n", f);
+        fprintf(f, "            double *row = out + %d * j;\n", n);
         fputs("            int i = 0;\n"
               "            for (; i + 4 <= j + 1; i += 4)\n"
-              "                for (int k = i; k < i + 4; k++) {\n", f);
-        fprintf(f, "                    const double v = (S[k] * g[0] + S[%d + k] * g[1] + "
+              "                for (int k = i; k < i + 4; k++)\n", f);
+        fprintf(f, "                    row[k] = (S[k] * g[0] + S[%d + k] * g[1] + "
                    "S[%d + k] * g[2]) +\n"
-                   "                                     (S[%d + k] * g[3] + S[%d + k] * g[4] + "
-                   "S[%d + k] * g[5]);\n"
-                   "                    out[%d * j + k] = v;\n"
-                   "                    out[%d * k + j] = v;\n"
-                   "                }\n", n, 2 * n, 3 * n, 4 * n, 5 * n, n, n);
-        fputs("            for (; i <= j; i++) {\n", f);
-        fprintf(f, "                const double v = (S[i] * g[0] + S[%d + i] * g[1] + "
+                   "                             (S[%d + k] * g[3] + S[%d + k] * g[4] + "
+                   "S[%d + k] * g[5]);\n", n, 2 * n, 3 * n, 4 * n, 5 * n);
+        fputs("            for (; i <= j; i++)\n", f);
+        fprintf(f, "                row[i] = (S[i] * g[0] + S[%d + i] * g[1] + "
                    "S[%d + i] * g[2]) +\n"
-                   "                                 (S[%d + i] * g[3] + S[%d + i] * g[4] + "
-                   "S[%d + i] * g[5]);\n"
-                   "                out[%d * j + i] = v;\n"
-                   "                out[%d * i + j] = v;\n"
-                   "            }\n"
-                   "        }\n"
-                   "    }\n", n, 2 * n, 3 * n, 4 * n, 5 * n, n, n);
+                   "                         (S[%d + i] * g[3] + S[%d + i] * g[4] + "
+                   "S[%d + i] * g[5]);\n", n, 2 * n, 3 * n, 4 * n, 5 * n);
+        fputs("        }\n", f);
+        fprintf(f, "        for (int j = 1; j < %d; j++) /* M is symmetric */\n"
+                   "            for (int i = 0; i < j; i++)\n"
+                   "                out[%d * i + j] = out[%d * j + i];\n"
+                   "    }\n", n, n, n);
     } else {
         fputs("        static const int parent[] = {", f);
         for (int i = 0; i < n; i++)
@@ -174,29 +171,46 @@ static void put_crb_loop(FILE *f, const fm_dyn *d, int base, fm_ops *ops)
 
 // quantity k of d as C: chunks, then the public kernel
 static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
-                        const char *prefix, int max_stmts, fn_stats *st,
-                        fm_error *err)
+                        const char *prefix, int max_stmts, int expanded,
+                        fn_stats *st, fm_error *err)
 {
     // M with a structured form: the chunks compute S and F into w, after
     // the chunks' own slots, and a loop forms the products
-    int crb = k == FM_MASS && d->crb_S && d->ndof > 0;
-    int nex = crb ? 12 * d->ndof : d->nout[k];
+    int crb = k == FM_MASS && d->crb_S && d->ndof > 0 && !expanded;
+    int nex = crb ? 12 * d->ndof : d->nout[k], n = d->ndof;
     fm_ex *ex = d->out[k];
+    int *map = NULL;
     if (crb) {
+        // computed DOF by DOF from the tip (S_j, F_j), so that values
+        // die soon, but stored S component-major for the loop
         ex = emit_xcalloc(nex, sizeof *ex);
-        for (int i = 0; i < d->ndof; i++) // S component-major, F by DOF
-            for (int c = 0; c < 6; c++)
-                ex[c * d->ndof + i] = d->crb_S[6 * i + c];
-        memcpy(ex + 6 * d->ndof, d->crb_F, 6 * d->ndof * sizeof *ex);
+        map = emit_xcalloc(nex, sizeof *map);
+        for (int j = n - 1, o = 0; j >= 0; j--) {
+            for (int c = 0; c < 6; c++, o++) {
+                ex[o] = d->crb_S[6 * j + c];
+                map[o] = c * n + j;
+            }
+            for (int c = 0; c < 6; c++, o++) {
+                ex[o] = d->crb_F[6 * j + c];
+                map[o] = 6 * n + 6 * j + c;
+            }
+        }
     }
-    plan *p = emit_plan_build(d->pool, ex, nex, max_stmts,
+    // h_j needs the forces of j's subtree, which Newton-Euler sums from
+    // the tips: scheduled from the last DOF back, values die soon after
+    // they are made (5% fewer instructions on chain40)
+    plan *p = emit_plan_build(d->pool, ex, nex, max_stmts, k == FM_H,
                               fm_quantity_name[k], err);
     if (crb)
         free(ex);
-    if (!p)
+    if (!p) {
+        free(map);
         return FM_FAIL;
-    if (crb)
+    }
+    if (crb) {
         p->out_w = p->nwork;
+        p->out_map = map;
+    }
     char name[FM_NAME_MAX + 48];
     snprintf(name, sizeof name, "%s_%s", prefix, fm_quantity_name[k]);
     // bodies first: the op counts go into the comment above them
@@ -219,6 +233,7 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
         free(body);
         free(used);
         emit_plan_free(p);
+        free(map);
         return FM_FAIL;
     }
     membuf loop = {0};
@@ -271,6 +286,7 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
     free(body);
     free(used);
     emit_plan_free(p);
+    free(map);
     return FM_OK;
 }
 
@@ -421,9 +437,11 @@ static int check_names(const fm_topo *t, const char *prefix, fm_error *err)
     return FM_OK;
 }
 
-// the .c and .h text of all kernels of one model variant
-int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
-            const fm_emit_opts *opts, fm_code *out, fm_error *err)
+// the .c and .h text of all kernels of one model variant; M as a loop
+// where d has the form for it, unless expanded
+static int emit_model(const fm_topo *t, const fm_dyn *d, const char *prefix,
+                      const fm_emit_opts *opts, int expanded, fm_code *out,
+                      fm_error *err)
 {
     memset(out, 0, sizeof *out);
     if (check_names(t, prefix, err))
@@ -438,7 +456,8 @@ int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
     membuf body;
     FILE *bf = mb_open(&body);
     for (int k = 0; k < FM_NQUANT; k++)
-        if (put_function(bf, d, k, prefix, max_stmts, &st[k], err)) {
+        if (put_function(bf, d, k, prefix, max_stmts,
+                         expanded, &st[k], err)) {
             free(mb_close(&body));
             return FM_FAIL;
         }
@@ -506,4 +525,16 @@ int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
         return FM_FAIL;
     }
     return FM_OK;
+}
+
+int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
+            const fm_emit_opts *opts, fm_code *out, fm_error *err)
+{
+    return emit_model(t, d, prefix, opts, 0, out, err);
+}
+
+int fm_emit_expanded(const fm_topo *t, const fm_dyn *d, const char *prefix,
+                     const fm_emit_opts *opts, fm_code *out, fm_error *err)
+{
+    return emit_model(t, d, prefix, opts, 1, out, err);
 }

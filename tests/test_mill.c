@@ -59,8 +59,11 @@ static void test_removed_volume(void **state)
     print_message("removed %.6g mm^3, ideal %.6g, a_p a_e L %.6g\n",
                   r.vol_removed * 1e9, r.vol_ideal_removed * 1e9,
                   r.expected * 1e9);
-    assert_close(r.vol_removed, r.expected, 0.005, 0);
-    assert_close(r.vol_ideal_removed, r.expected, 0.005, 0);
+    // the acceptance bound is 0.5%; the sweeps are exact for a straight
+    // pass (z rays exact, x/y rays on the lattice), so hold them to 1e-6
+    // to catch any regression long before it matters
+    assert_close(r.vol_removed, r.expected, 1e-6, 0);
+    assert_close(r.vol_ideal_removed, r.expected, 1e-6, 0);
     // the machined part is the ideal one: no surface error
     fm_stock_diff d;
     fm_error err = {0};

@@ -430,6 +430,165 @@ static void test_axis_change(void **state)
     fm_stock_free(s);
 }
 
+//---- long sweeps ----
+
+/* a . b */
+static double dot(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* the stock s cut by c moving along D in n equal pieces (into a copy) */
+static fm_stock *cut_pieces(const fm_stock *s, const fm_cyl *c,
+                            const double D[3], int n)
+{
+    fm_stock *t = fm_stock_copy(s);
+    assert_non_null(t);
+    fm_cyl p = *c;
+    for (int k = 1; k <= n; k++) {
+        fm_cyl q = *c;
+        for (int i = 0; i < 3; i++)
+            q.tip[i] = c->tip[i] + D[i] * k / n;
+        fm_stock_cut(t, &p, &q);
+        p = q;
+    }
+    return t;
+}
+
+/* one sweep leaves every ray as the same sweep in 1 mm pieces does (the
+ * union of the pieces is the same solid); returns the volume it removed */
+static double check_one_vs_pieces(const fm_stock *s, const fm_cyl *c,
+                                  const double D[3], const char *what)
+{
+    double L = sqrt(D[0] * D[0] + D[1] * D[1] + D[2] * D[2]);
+    fm_stock *one = cut_pieces(s, c, D, 1);
+    fm_stock *many = cut_pieces(s, c, D, (int)ceil(L / MM - 1e-9));
+    fm_stock_diff d;
+    fm_error err = {0};
+    assert_int_equal(fm_stock_compare(one, many, &d, NULL, &err), 0);
+    double v0 = fm_stock_volume(s), v1 = fm_stock_volume(one);
+    double vp = fm_stock_volume(many);
+    if (d.topo[0] + d.topo[1] + d.topo[2] || !(d.all.max_abs <= 1e-12) ||
+        !(fabs(v1 - vp) <= 1e-12 * (v0 - vp)))
+        print_error("%s: one sweep removed %.9g mm^3, pieces %.9g; rays "
+                    "off by %.3g m, %d %d %d of other topology\n", what,
+                    (v0 - v1) / 1e-9, (v0 - vp) / 1e-9, d.all.max_abs,
+                    d.topo[0], d.topo[1], d.topo[2]);
+    for (int k = 0; k < 3; k++)
+        assert_int_equal(d.topo[k], 0);
+    assert_true(d.all.n > 1000);
+    assert_true(d.all.max_abs <= 1e-12);
+    assert_true(fabs(v1 - vp) <= 1e-12 * (v0 - vp));
+    fm_stock_free(one);
+    fm_stock_free(many);
+    return v0 - v1;
+}
+
+// the milling developer's pass (jobs/face-milling.yaml): a D10 tool in
+// half immersion 2 mm deep along y over a 100 mm block, in one sweep of
+// 10, 20 and 116 mm; the 116 mm sweep once removed 937.3 mm^3, not 1000
+static void test_long_sweep_face(void **state)
+{
+    (void)state;
+    double h = 0.1 * MM, r = 5 * MM, ap = 2 * MM;
+    double lo[3] = {0, 0, -10 * MM}, hi[3] = {30 * MM, 100 * MM, 0};
+    fm_error err = {0};
+    fm_stock *s = fm_stock_block(lo, hi, h, &err);
+    assert_non_null(s);
+    fm_cyl c = {{0, -8 * MM, -2 * MM}, {0, 0, 1}, r, 20 * MM};
+    double lens[3] = {10 * MM, 20 * MM, 116 * MM};
+    for (int k = 0; k < 3; k++) {
+        double D[3] = {0, lens[k], 0}, y1 = c.tip[1] + lens[k];
+        double got = check_one_vs_pieces(s, &c, D, "face milling");
+        if (y1 > hi[1] + r) {
+            // every face is normal to a ray family or on cell faces: the
+            // dexels hold a_p a_e L up to the rounding of the volume sums
+            // (430000 rays; 3e-11 measured)
+            assert_close(got, ap * r * hi[1], 1e-9, 0);
+            continue;
+        }
+        // a 5 mm strip up to y1 and a quarter disc beyond it; only that
+        // quarter cylinder is curved across the rays: half a spacing
+        // along it bounds the error (measured: 2 % of that)
+        double exact = ap * (r * y1 + M_PI * r * r / 4);
+        double bound = h / 2 * (M_PI * r / 2) * ap;
+        assert_near(got, exact, bound);
+    }
+    fm_stock_free(s);
+}
+
+// long single sweeps along x, y and a diagonal, with the axis vertical
+// (a pocket), tilted by 20 deg, tilted in general and within 1e-7 rad of
+// vertical (where 1 - w_z^2 and the side's chord cancel), equal the same
+// sweep in 1 mm pieces ray by ray, and the analytic volume: the cutter's
+// own plus its shadow on the plane across D times |D|
+static void test_long_sweeps(void **state)
+{
+    (void)state;
+    double h = 0.25 * MM, r = 3 * MM, len = 8 * MM, th = 20 * M_PI / 180;
+    double axis[4][3] = {{0, 0, 1},
+                         {sin(th), 0, cos(th)},
+                         {0.3, -0.2, sqrt(1 - 0.13)},
+                         {1e-7, 0, 1}};
+    double dir[3][3] = {{1, 0, 0}, {0, 1, 0}, {M_SQRT1_2, M_SQRT1_2, 0}};
+    double lens[3] = {10 * MM, 20 * MM, 116 * MM};
+    for (int ax = 0; ax < 4; ax++) {
+        for (int di = 0; di < 3; di++) {
+            for (int li = 0; li < 3; li++) {
+                double L = lens[li], D[3], lo[3], hi[3], blo[3] = {0};
+                double bhi[3], wn = sqrt(axis[ax][0] * axis[ax][0] +
+                                         axis[ax][1] * axis[ax][1] +
+                                         axis[ax][2] * axis[ax][2]);
+                fm_cyl c = {{0}, {0}, r, len};
+                for (int k = 0; k < 3; k++) {
+                    c.axis[k] = axis[ax][k] / wn;
+                    D[k] = dir[di][k] * L;
+                }
+                // the sweep's box with the tip start at 0, then a block
+                // 2 mm larger on every side (a multiple of h)
+                for (int k = 0; k < 3; k++) {
+                    double w = c.axis[k], ext = r * sqrt(1 - w * w);
+                    lo[k] = fmin(0, len * w) - ext + fmin(0, D[k]);
+                    hi[k] = fmax(0, len * w) + ext + fmax(0, D[k]);
+                    c.tip[k] = 2 * MM - lo[k];
+                    bhi[k] = h * ceil((hi[k] - lo[k] + 4 * MM) / h);
+                }
+                // the vertical tool sticks out of the block: a pocket
+                // 3 mm deep, its floor on a cell face
+                int pocket = ax == 0;
+                if (pocket) {
+                    c.tip[2] = 2 * MM;
+                    bhi[2] = 5 * MM;
+                }
+                fm_error err = {0};
+                fm_stock *s = fm_stock_block(blo, bhi, h, &err);
+                assert_non_null(s);
+                char what[64];
+                snprintf(what, sizeof what, "axis %d dir %d L %.0f mm", ax,
+                         di, L / MM);
+                double got = check_one_vs_pieces(s, &c, D, what);
+                double cs = fabs(dot(c.axis, dir[di]));
+                double sn = sqrt(1 - cs * cs), l = pocket ? 3 * MM : len;
+                double exact = M_PI * r * r * l +
+                               L * (2 * r * l * sn + M_PI * r * r * cs);
+                // the cut's surface (an ellipse's perimeter is below
+                // 2 pi r): a quarter spacing across it bounds the error
+                // of the mean of the three families (measured: 0.10 h S
+                // for 45 deg walls, where the lattice resonates, else
+                // below 0.01 h S)
+                double S = pocket ? l * (2 * M_PI * r + 2 * L)
+                                  : 2 * M_PI * r * (l + r) +
+                                        L * (2 * l * sn + 2 * M_PI * r);
+                if (!(fabs(got - exact) <= h * S / 4))
+                    print_error("%s: removed %.6g mm^3, exact %.6g\n", what,
+                                got / 1e-9, exact / 1e-9);
+                assert_true(fabs(got - exact) <= h * S / 4);
+                fm_stock_free(s);
+            }
+        }
+    }
+}
+
 //---- queries ----
 
 // a copy is independent of its original
@@ -827,6 +986,8 @@ int main(void)
         cmocka_unit_test(test_wall_exact),
         cmocka_unit_test(test_sweep_random),
         cmocka_unit_test(test_axis_change),
+        cmocka_unit_test(test_long_sweep_face),
+        cmocka_unit_test(test_long_sweeps),
         cmocka_unit_test(test_copy_independent),
         cmocka_unit_test(test_queries),
         cmocka_unit_test(test_compare_offset),

@@ -6,6 +6,12 @@
 #include "load.h"
 #include "topo.h"
 
+/* statements per chunk under tcc: a chunk's frame holds about 8 bytes
+ * per local, and this keeps it under 64 KB */
+#ifndef TCC_MAX_STMTS
+#define TCC_MAX_STMTS 5000
+#endif
+
 //---- source ----
 
 // the text a compiler sees: the C file, its own header inlined
@@ -109,7 +115,13 @@ static int build_variant(fm_model *m, const fm_topo *t, int rigid,
     fm_code code;
     memset(&code, 0, sizeof code);
     double t0 = fm_now();
-    if (fm_generate(t, rigid, NULL, &code, err)) {
+    // tcc: M expanded entry by entry and chunks of up to TCC_MAX_STMTS
+    // statements, which it runs in fewer instructions than small chunks
+    // and loops; gcc keeps the defaults (it is superlinear on big chunks)
+    int tcc = opts->backend == FM_BACKEND_TCC;
+    fm_emit_opts eo = {tcc ? TCC_MAX_STMTS : 0};
+    if ((tcc ? fm_generate_expanded(t, rigid, &eo, &code, err)
+             : fm_generate(t, rigid, NULL, &code, err))) {
         fm_code_free(&code);
         return FM_FAIL;
     }

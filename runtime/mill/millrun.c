@@ -51,30 +51,16 @@ static void cyl_at(const fm_job *j, const double *x, fm_cyl *c)
     c->len = j->mill.tool.flute_len;
 }
 
-// the block minus the volume the nominal path sweeps, in pieces of at most
-// a fifth of the tool radius: fm_stock_cut loses material on long sweeps
-// (a 20 mm translation removed 2.7% too little when this was written)
+// the block minus the volume the nominal path sweeps: one exact sweep per
+// move
 static void cut_ideal(const fm_job *j, fm_stock *ideal)
 {
     fm_cyl a, b;
-    const double *from = j->path.start;
-    double piece = j->mill.tool.diameter / 10;
-    cyl_at(j, from, &a);
+    cyl_at(j, j->path.start, &a);
     for (int i = 0; i < j->path.n; i++) {
-        const double *to = j->path.move[i].to;
-        double d = sqrt((to[0] - from[0]) * (to[0] - from[0]) +
-                        (to[1] - from[1]) * (to[1] - from[1]) +
-                        (to[2] - from[2]) * (to[2] - from[2]));
-        int n = (int)ceil(d / piece);
-        for (int k = 1; k <= n; k++) {
-            double x[3];
-            for (int c = 0; c < 3; c++)
-                x[c] = from[c] + (to[c] - from[c]) * k / n;
-            cyl_at(j, x, &b);
-            fm_stock_cut(ideal, &a, &b);
-            a = b;
-        }
-        from = to;
+        cyl_at(j, j->path.move[i].to, &b);
+        fm_stock_cut(ideal, &a, &b);
+        a = b;
     }
 }
 

@@ -218,8 +218,29 @@ static int stadium_row(const double P0[2], const double P1[2], double r,
     return 1;
 }
 
+/* lambda clamped to [0, 1] when it lies within rounding of it; 0 if it
+ * lies outside */
+static int unit_lam(double *l)
+{
+    if (*l < 0) {
+        if (*l < -1e-12)
+            return 0;
+        *l = 0;
+    } else if (*l > 1) {
+        if (*l > 1 + 1e-12)
+            return 0;
+        *l = 1;
+    }
+    return 1;
+}
+
 /* the exact interval [*s0, *s1] of the ray inside the swept solid; 0 if
- * the ray misses it */
+ * the ray misses it.  Points of the region's boundary that are known to
+ * lie on the side (a vertex with an end plane, an s extreme of the conic)
+ * give their s directly: re-testing them against the side would let
+ * rounding decide, and for a ray nearly along the axis (|ep| small) the
+ * side's chord cancels badly, which dropped the vertex that bounds s and
+ * left the floor of a long sweep up to |D| times the tilt too high */
 static int ray_sweep(const sweep *w, const double o[3], double *s0,
                      double *s1)
 {
@@ -244,8 +265,9 @@ static int ray_sweep(const sweep *w, const double o[3], double *s0,
         return 1;
     }
 
-    double lam[16];
+    double lam[8];
     int nl = 0;
+    double lo = INFINITY, hi = -INFINITY;
     lam[nl++] = 0;
     lam[nl++] = 1;
     // lambda extremes of the conic; if even the nearest approach of the
@@ -277,8 +299,17 @@ static int ray_sweep(const sweep *w, const double o[3], double *s0,
         double sr[2];
         if (circle_roots(c1, w->e1, w->E2, w->r2, sr) == 2) {
             double cD = dot3(rc.cp, w->Dp), eD = dot3(w->ep, w->Dp);
-            lam[nl++] = (cD + sr[0] * eD) / w->Cp;
-            lam[nl++] = (cD + sr[1] * eD) / w->Cp;
+            for (int k = 0; k < 2; k++) {
+                // on the side by construction: only the end planes and
+                // the ends of the motion can rule the point out
+                double l = (cD + sr[k] * eD) / w->Cp;
+                double t = rc.cw + sr[k] * w->wa - l * w->Dw;
+                if (unit_lam(&l) && t >= -FM_STOCK_EPS &&
+                    t <= w->len + FM_STOCK_EPS) {
+                    lo = min2(lo, sr[k]);
+                    hi = max2(hi, sr[k]);
+                }
+            }
         }
     }
     // where the end planes meet the side, or bound lambda themselves
@@ -290,9 +321,18 @@ static int ray_sweep(const sweep *w, const double o[3], double *s0,
         double g1g1 = dot3(g1, g1);
         if (g1g1 > 1e-30) {
             for (int k = 0; k < 2; k++) {
-                double g0[3];
+                double g0[3], lv[2];
                 axpy3(g0, rc.cp, (k * w->len - rc.cw) / w->wa, w->ep);
-                nl += circle_roots(g0, g1, g1g1, w->r2, lam + nl);
+                int nv = circle_roots(g0, g1, g1g1, w->r2, lv);
+                // a vertex lies on end plane k and on the side: its s
+                // follows from the plane, the motion range decides
+                for (int m = 0; m < nv; m++) {
+                    if (!unit_lam(&lv[m]))
+                        continue;
+                    double sv = (k * w->len - rc.cw + lv[m] * w->Dw) / w->wa;
+                    lo = min2(lo, sv);
+                    hi = max2(hi, sv);
+                }
             }
         }
     } else if (!w->slab_s && fabs(w->Dw) > 1e-300) {
@@ -300,20 +340,9 @@ static int ray_sweep(const sweep *w, const double o[3], double *s0,
         lam[nl++] = (rc.cw - w->len) / w->Dw;
     }
 
-    double lo = INFINITY, hi = -INFINITY;
     for (int k = 0; k < nl; k++) {
-        double l = lam[k];
-        if (l < 0) {
-            if (l < -1e-12)
-                continue;
-            l = 0;
-        } else if (l > 1) {
-            if (l > 1 + 1e-12)
-                continue;
-            l = 1;
-        }
-        double a, b;
-        if (!slice(w, &rc, l, &a, &b))
+        double l = lam[k], a, b;
+        if (!unit_lam(&l) || !slice(w, &rc, l, &a, &b))
             continue;
         if (a < lo)
             lo = a;
@@ -419,10 +448,13 @@ static void cut_translation(fm_stock *s, const double P0[3],
     sw.Cp = dot3(sw.Dp, sw.Dp);
 
     // bounding box: each end disc of radius r with normal w reaches
-    // r sqrt(1 - w_k^2) along axis k
+    // r sqrt(1 - w_k^2) along axis k, summed from the other components:
+    // 1 - w_k^2 cancels to 0 for an axis within 1e-8 of k, the box then
+    // cut off the rim's rise and ray_has skipped rays the tool cuts
     double lo[3], hi[3];
     for (int k = 0; k < 3; k++) {
-        double ext = r * sqrt(fmax(0, 1 - w[k] * w[k])) + FM_STOCK_EPS;
+        double wk1 = w[(k + 1) % 3], wk2 = w[(k + 2) % 3];
+        double ext = r * sqrt(wk1 * wk1 + wk2 * wk2) + FM_STOCK_EPS;
         double e0 = P0[k] + len * w[k], e1 = P1[k] + len * w[k];
         lo[k] = fmin(fmin(P0[k], e0), fmin(P1[k], e1)) - ext;
         hi[k] = fmax(fmax(P0[k], e0), fmax(P1[k], e1)) + ext;
