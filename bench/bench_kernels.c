@@ -28,6 +28,7 @@ typedef struct run {
     int n;
 } run;
 
+// monotonic seconds
 static double now(void)
 {
     struct timespec t;
@@ -85,6 +86,7 @@ static int read_topo(const char *path, fm_topo *t, fm_error *err)
     return rc;
 }
 
+// build the model, fill NSTATE random states, time M and h
 int main(int argc, char **argv)
 {
     if (argc < 3 || (strcmp(argv[2], "tcc") && strcmp(argv[2], "cc"))) {

@@ -44,17 +44,17 @@
  *   q[39]	link40           revolute  actuated
  * parameters p[], with their defaults:
  *   (none)
- * bodies with mass: 40; work array: 960 doubles
+ * bodies with mass: 40; work array: 923 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass          1600   2406     13    8138    9681     0    78     0
- * h               40   1577      8    3726    4897     0    78     0
- * F_gravity       40   1221      7    2283    2850     0    80     0
+ * mass          1600   2305     12    7787    9305     0    78     0
+ * h               40   1548      8    3422    4800     0    78     0
+ * F_gravity       40   1127      6    1949    2430     0    80     0
  * F_spring        40     40      1       0       0     0     0     0
- * tcp_pose        12    709      4    1177    1760     0    80     0
- * J_tcp          240   1220      7    2036    2609     0    78     0
- * Jdqd_tcp         6   1316      7    2346    3624     0    80     0
- * com            120    994      5    1818    2351     0    80     0
+ * tcp_pose        12    634      4     825    1321     0    80     0
+ * J_tcp          240   1123      6    1680    2170     0    78     0
+ * Jdqd_tcp         6   1022      6    1641    2879     0    80     0
+ * com            120    902      5    1490    1937     0    80     0
  */
 #ifndef CHAIN40_H
 #define CHAIN40_H
@@ -63,7 +63,7 @@
  * array w chain40_NWORK; kernel NAME writes chain40_NOUT_NAME values */
 #define chain40_NDOF 40
 #define chain40_NBODY 40
-#define chain40_NWORK 960
+#define chain40_NWORK 923
 #define chain40_NPARAM 0
 #define chain40_NOUT_mass 1600
 #define chain40_NOUT_h 40

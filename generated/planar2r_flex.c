@@ -139,7 +139,7 @@ void planar2r_flex_mass(
                 row[i] = (S[i] * g[0] + S[4 + i] * g[1] + S[8 + i] * g[2]) +
                          (S[12 + i] * g[3] + S[16 + i] * g[4] + S[20 + i] * g[5]);
         }
-        for (int j = 1; j < 4; j++)
+        for (int j = 1; j < 4; j++) /* M is symmetric */
             for (int i = 0; i < j; i++)
                 out[4 * i + j] = out[4 * j + i];
     }
@@ -167,13 +167,13 @@ void planar2r_flex_h(
     const double t2 = C2*t1;
     const double aL3_y = C3*aL2_y + S3*t2;
     const double fL3_3 = 48*aL3_y;
-    out[3] = fL3_3;
-    out[2] = fL3_3;
     const double wL3_z = wL1_z + qd[2] + qd[3];
     const double fL3_4 = 90*(S3*aL2_y - C3*t2) - 48*(wL3_z*wL3_z);
     const double fL1_3 = fL3_3 + (C2*(90*(C3*aL3_y) + S3*fL3_4) + S2*(C3*fL3_4 - 90*(S3*aL3_y)));
-    out[1] = fL1_3;
     out[0] = fL1_3;
+    out[1] = fL1_3;
+    out[2] = fL3_3;
+    out[3] = fL3_3;
 }
 
 //---- F_gravity ----

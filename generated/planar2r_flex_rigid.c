@@ -99,7 +99,7 @@ void planar2r_flex_rigid_mass(
                 row[i] = (S[i] * g[0] + S[2 + i] * g[1] + S[4 + i] * g[2]) +
                          (S[6 + i] * g[3] + S[8 + i] * g[4] + S[10 + i] * g[5]);
         }
-        for (int j = 1; j < 2; j++)
+        for (int j = 1; j < 2; j++) /* M is symmetric */
             for (int i = 0; i < j; i++)
                 out[2 * i + j] = out[2 * j + i];
     }
@@ -122,9 +122,9 @@ void planar2r_flex_rigid_h(
     const double t1 = qd[0]*qd[0];
     const double aL1_y = S1*t1;
     const double fL1_3 = 48*aL1_y;
-    out[1] = fL1_3;
     const double wL1_z = qd[0] + qd[1];
     out[0] = fL1_3 + (90*(C1*aL1_y) - S1*(90*(C1*t1) + 48*(wL1_z*wL1_z)));
+    out[1] = fL1_3;
 }
 
 //---- F_gravity ----

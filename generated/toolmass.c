@@ -122,7 +122,7 @@ void toolmass_mass(
                 row[i] = (S[i] * g[0] + S[4 + i] * g[1] + S[8 + i] * g[2]) +
                          (S[12 + i] * g[3] + S[16 + i] * g[4] + S[20 + i] * g[5]);
         }
-        for (int j = 1; j < 4; j++)
+        for (int j = 1; j < 4; j++) /* M is symmetric */
             for (int i = 0; i < j; i++)
                 out[4 * i + j] = out[4 * j + i];
     }
@@ -140,10 +140,10 @@ void toolmass_h(
     (void)qd;
     (void)p;
     (void)w;
-    out[3] = 0;
-    out[2] = 0;
-    out[1] = 0;
     out[0] = 0;
+    out[1] = 0;
+    out[2] = 0;
+    out[3] = 0;
 }
 
 //---- F_gravity ----

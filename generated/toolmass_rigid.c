@@ -94,7 +94,7 @@ void toolmass_rigid_mass(
                 row[i] = (S[i] * g[0] + S[2 + i] * g[1] + S[4 + i] * g[2]) +
                          (S[6 + i] * g[3] + S[8 + i] * g[4] + S[10 + i] * g[5]);
         }
-        for (int j = 1; j < 2; j++)
+        for (int j = 1; j < 2; j++) /* M is symmetric */
             for (int i = 0; i < j; i++)
                 out[2 * i + j] = out[2 * j + i];
     }
@@ -112,8 +112,8 @@ void toolmass_rigid_h(
     (void)qd;
     (void)p;
     (void)w;
-    out[1] = 0;
     out[0] = 0;
+    out[1] = 0;
 }
 
 //---- F_gravity ----

@@ -79,6 +79,16 @@ static int check_topo(const fm_topo *t, fm_error *err)
 
 //---- constant folding ----
 
+// v within 1e-13 of 0 or +-1 snapped to it
+static double snap(double v)
+{
+    if (fabs(v) < 1e-13)
+        return 0;
+    if (fabs(fabs(v) - 1) < 1e-13)
+        return v > 0 ? 1 : -1;
+    return v;
+}
+
 // frames, parents and the constant transforms between symbolic frames
 static void fold_constants(dynb *b)
 {
@@ -109,9 +119,14 @@ static void fold_constants(dynb *b)
                                   y->axis[2] * y->axis[2]);
         for (int k = 0; k < 3; k++)
             axis[k] = y->axis[k] / na;
-        double al[12];
+        double al[12], rz[12];
         dc_align(axis, al);
         memset(al + 9, 0, 3 * sizeof *al);
+        dc_pose_id(rz);
+        rz[0] = rz[4] = snap(cos(b->phi[j]));
+        rz[3] = snap(sin(b->phi[j]));
+        rz[1] = -rz[3];
+        dc_pose_mul(al, rz, al);
         dc_pose_mul(jf, al, b->D[j]);
         // the body frame is the aligned frame turned back: E = A^T
         dc_pose_id(b->E[i]);
@@ -122,6 +137,69 @@ static void fold_constants(dynb *b)
         b->pd[j] = fp;
         b->root[j] = fp < 0 ? j : b->root[fp];
     }
+}
+
+// entries of a constant rotation that are not exactly 0
+static int nonzeros(const double R[9])
+{
+    int k = 0;
+    for (int i = 0; i < 9; i++)
+        k += R[i] != 0;
+    return k;
+}
+
+// DH-like frames: turn each DOF frame about its axis so that the rotation
+// to its first child's joint frame, Rz(a) Rx(b) Rz(c), loses its Rz(a);
+// then split every D = Dx Rz(gam) whose Dx is a rotation about x
+static void choose_frames(dynb *b)
+{
+    int n = b->n;
+    for (int j = 0; j < n; j++)
+        b->phi[j] = 0;
+    fold_constants(b);
+    for (int c = n - 1; c >= 0; c--) { // the first child is the last set
+        int j = b->pd[c];
+        const double *D = b->D[c];
+        if (j >= 0 && hypot(D[2], D[5]) > 1e-9 && nonzeros(D) > 3)
+            b->phi[j] = atan2(D[2], -D[5]);
+    }
+    fold_constants(b);
+    for (int j = 0; j < n; j++) {
+        const double *D = b->D[j];
+        double g = atan2(-D[1], D[0]), cg = snap(cos(g)), sg = snap(sin(g));
+        double X[9];
+        // X = D Rz(-g)
+        for (int r = 0; r < 3; r++) {
+            X[3 * r] = D[3 * r] * cg - D[3 * r + 1] * sg;
+            X[3 * r + 1] = D[3 * r] * sg + D[3 * r + 1] * cg;
+            X[3 * r + 2] = D[3 * r + 2];
+        }
+        for (int k = 0; k < 9; k++)
+            X[k] = snap(X[k]);
+        b->split[j] = nonzeros(D) > 3 && // a permutation: keep it
+                      X[0] == 1 && X[1] == 0 && X[2] == 0 && X[3] == 0 &&
+                      X[6] == 0 && b->pd[j] >= 0 &&
+                      b->t->body[b->body[j]].joint == FM_JOINT_REVOLUTE;
+        memcpy(b->Dx[j], X, sizeof X);
+        b->gam[j] = snap(g) == 0 ? 0 : g;
+    }
+}
+
+// cos and sin of q_j + gam_j from c = cos q_j, s = sin q_j
+void dyn_turn_angle(dynb *b, int j, fm_ex c, fm_ex s, fm_ex *cg, fm_ex *sg)
+{
+    fm_expool *x = b->x;
+    double g = b->gam[j];
+    if (g == 0) {
+        *cg = c;
+        *sg = s;
+        return;
+    }
+    fm_ex kc = dv_k(b, snap(cos(g))), ks = dv_k(b, snap(sin(g)));
+    *cg = fm_ex_sub(x, fm_ex_mul(x, kc, c), fm_ex_mul(x, ks, s));
+    *sg = fm_ex_add(x, fm_ex_mul(x, ks, c), fm_ex_mul(x, kc, s));
+    dv_hint(b, *cg, "Cg%d", j, "");
+    dv_hint(b, *sg, "Sg%d", j, "");
 }
 
 //---- springs ----
@@ -165,6 +243,10 @@ static void free_builder(dynb *b)
     free(b->hasI);
     free(b->Ic);
     free(b->IL);
+    free(b->phi);
+    free(b->split);
+    free(b->Dx);
+    free(b->gam);
 }
 
 // the pool and the output tables
@@ -208,6 +290,10 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
     b.hasI = calloc(n1, sizeof *b.hasI);
     b.Ic = calloc(n1, sizeof *b.Ic);
     b.IL = calloc(n1, sizeof *b.IL);
+    b.phi = calloc(n1, sizeof *b.phi);
+    b.split = calloc(n1, sizeof *b.split);
+    b.Dx = calloc(n1, sizeof *b.Dx);
+    b.gam = calloc(n1, sizeof *b.gam);
     d->pool = b.x = fm_ex_pool_new();
     d->ndof = n;
     for (int i = 0; i < t->nbody; i++)
@@ -224,7 +310,8 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
     d->crb_arm = calloc(n1, sizeof *d->crb_arm);
     int ok = b.dof && b.frame && b.E && b.body && b.D && b.pd && b.root &&
              b.F && b.W && b.S && b.I && b.hasI && b.Ic && b.IL && b.x &&
-             d->crb_S && d->crb_F && d->crb_parent && d->crb_arm;
+             d->crb_S && d->crb_F && d->crb_parent && d->crb_arm &&
+             b.phi && b.split && b.Dx && b.gam;
     for (int k = 0; k < FM_NQUANT && ok; k++) {
         d->out[k] = calloc(d->nout[k] ? d->nout[k] : 1, sizeof(fm_ex));
         ok = d->out[k] != NULL;
@@ -236,7 +323,7 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
         return -1;
     }
 
-    fold_constants(&b);
+    choose_frames(&b);
     if (dyn_kinematics(&b, err) || dyn_inertias(&b, err)) {
         free_builder(&b);
         fm_dyn_free(d);

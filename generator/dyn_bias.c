@@ -30,10 +30,13 @@ static void joint_of(dynb *b, int j, joint *J)
     fm_ex q = fm_ex_var(x, FM_EX_Q, j), K[9];
     const double *D = b->D[j];
     for (int i = 0; i < 9; i++)
-        K[i] = dv_k(b, D[i]);
+        K[i] = dv_k(b, b->split[j] ? b->Dx[j][i] : D[i]);
     dv_const(b, D + 9, J->r);
     if (b->t->body[b->body[j]].joint == FM_JOINT_REVOLUTE) {
-        dv_turnz(b, K, fm_ex_cos(x, q), fm_ex_sin(x, q), J->R);
+        fm_ex c = fm_ex_cos(x, q), s = fm_ex_sin(x, q);
+        if (b->split[j])
+            dyn_turn_angle(b, j, c, s, &c, &s);
+        dv_turnz(b, K, c, s, J->R);
     } else {
         memcpy(J->R, K, sizeof K);
         fm_ex ax[3] = {K[2], K[5], K[8]};

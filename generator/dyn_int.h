@@ -8,6 +8,10 @@
  * is turned so that its joint axis is its z axis (the rotation has four
  * non-trivial entries).
  *
+ * The free turn of a DOF frame about its axis is chosen DH-like: so that
+ * the constant rotation to its first child's joint frame is Rx(b) Rz(g),
+ * and D Rz(q) = Rx(b) Rz(q + g) costs a third of a dense D's flops.
+ *
  * Reference frames.  Each tree hanging from the world is computed in the
  * frame of its first moving body (its "root"), not in the world: in that
  * frame nothing depends on the root's q, so M does not depend on q1 and
@@ -63,7 +67,14 @@ typedef struct dynb {
     dyn_inertia *Ic;      /* DOF -> composite inertia of the subtree       */
     dyn_inertia *IL;      /* DOF -> I in the DOF's own frame: constants
                              (but for a parametric mass)                  */
+    double *phi;          /* DOF -> turn of its aligned frame about z      */
+    int *split;           /* DOF -> 1 if D = Dx Rz(gam), Dx a rotation
+                             about x: then D Rz(q) = Dx Rz(q + gam)       */
+    double (*Dx)[9], *gam;
 } dynb;
+
+/* cos and sin of q_j + gam_j from those of q_j (revolute, split DOFs) */
+void dyn_turn_angle(dynb *b, int j, fm_ex c, fm_ex s, fm_ex *cg, fm_ex *sg);
 
 //---- symbolic vector algebra (dyn_vec.c) ----
 

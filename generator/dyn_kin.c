@@ -52,10 +52,12 @@ static void frame_of(dynb *b, int j)
     }
     const dyn_frame *fp = &b->F[b->pd[j]];
     fm_ex K[9], o[3];
-    dv_matc(b, fp->R, D, K);
+    dv_matc(b, fp->R, b->split[j] ? b->Dx[j] : D, K);
     dv_rotc(b, fp->R, D + 9, o);
     dv_add(b, fp->p, o, o);
     if (rev) {
+        if (b->split[j])
+            dyn_turn_angle(b, j, c, s, &c, &s);
         dv_turnz(b, K, c, s, f->R);
         memcpy(f->p, o, sizeof o);
     } else {

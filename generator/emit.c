@@ -10,9 +10,8 @@
  *     rest is inlined into its single user, so statements read like a
  *     derivation;
  *  3. schedule: statements in depth-first post-order from each output in
- *     turn (or from the last output back, see emit_plan_build), so that a
- *     temporary is defined close to its uses and few values cross chunk
- *     boundaries;
+ *     turn, so that a temporary is defined close to its uses and few
+ *     values cross chunk boundaries;
  *  4. chunks and slots: every max_stmts statements start a new static
  *     function; a value used in a later chunk lives in w[slot], and a
  *     slot is reused once its value is dead.  A chunk reading such a
@@ -602,8 +601,7 @@ void emit_chunk_begin(plan *p, FILE *f, int c, const char *indent)
 
 // all four passes for the outputs ex[0..n-1]
 plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
-                      int max_stmts, int reverse, const char *what,
-                      fm_error *err)
+                      int max_stmts, const char *what, fm_error *err)
 {
     plan *p = emit_xcalloc(1, sizeof *p);
     p->x = x;
@@ -644,8 +642,7 @@ plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
     plan_partners(p);
     int cap = 1024;
     int32_t *stack = emit_xcalloc(cap, sizeof *stack);
-    for (int kk = 0; kk < n; kk++) {
-        int k = reverse ? n - 1 - kk : kk;
+    for (int k = 0; k < n; k++) {
         schedule_from(p, ex[k], &stack, &cap);
         add_stmt(p, ex[k], k);
     }
@@ -673,8 +670,8 @@ int fm_emit_entry(const fm_dyn *d, enum fm_quantity q, int index, FILE *f)
     if ((int)q < 0 || q >= FM_NQUANT || index < 0 || index >= d->nout[q])
         return FM_BADINPUT;
     fm_error err = {0};
-    plan *p = emit_plan_build(d->pool, &d->out[q][index], 1, INT_MAX, 0,
-                              fm_quantity_name[q], &err);
+    plan *p = emit_plan_build(d->pool, &d->out[q][index], 1, INT_MAX,
+                         fm_quantity_name[q], &err);
     if (!p)
         return FM_FAIL;
     char label[FM_NAME_MAX + 32];

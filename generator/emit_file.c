@@ -196,10 +196,7 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
             }
         }
     }
-    // h_j needs the forces of j's subtree, which Newton-Euler sums from
-    // the tips: scheduled from the last DOF back, values die soon after
-    // they are made (5% fewer instructions on chain40)
-    plan *p = emit_plan_build(d->pool, ex, nex, max_stmts, k == FM_H,
+    plan *p = emit_plan_build(d->pool, ex, nex, max_stmts,
                               fm_quantity_name[k], err);
     if (crb)
         free(ex);

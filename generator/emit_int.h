@@ -43,12 +43,9 @@ typedef struct plan {
     int bad;                  /* a constant C cannot spell (inf, nan)    */
 } plan;
 
-/* plan the function computing ex[0..n-1], scheduled from ex[0] on or,
- * reverse, from ex[n-1] back (for outputs that a recursion from the tips
- * builds, such as h); NULL and err on failure */
+/* plan the function computing ex[0..n-1]; NULL and err on failure */
 plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
-                      int max_stmts, int reverse, const char *what,
-                      fm_error *err);
+                      int max_stmts, const char *what, fm_error *err);
 void emit_plan_free(plan *p);
 /* print statement s; label names an output entry (NULL: "out[i]");
  * adds to p->ops and p->used */
