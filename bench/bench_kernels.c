@@ -5,6 +5,8 @@
  *   valgrind --tool=callgrind --toggle-collect=run_mass \
  *            --toggle-collect=run_h bench_kernels MODEL.yaml|.urdf tcc|cc [N]
  *
+ * (--toggle-collect=run_mass_h: the fused kernel, M and h in one call)
+ *
  * Without valgrind it prints ns per call (the minimum of 7 repeats);
  * `flexmill bench` is the user-facing timing.  A .urdf is imported first,
  * every joint actuated.
@@ -52,6 +54,15 @@ __attribute__((noinline)) void run_h(const run *r)
     for (int i = 0; i < r->n; i++)
         r->k->fn[FM_H](r->q + (i % NSTATE) * nd, r->qd + (i % NSTATE) * nd,
                        r->p, r->out, r->w);
+}
+
+// n calls of the fused M and h
+__attribute__((noinline)) void run_mass_h(const run *r)
+{
+    int nd = r->k->ndof;
+    for (int i = 0; i < r->n; i++)
+        r->k->mass_h(r->q + (i % NSTATE) * nd, r->qd + (i % NSTATE) * nd,
+                     r->p, r->out, r->w);
 }
 
 // minimum over 7 repeats of f, ns per call
@@ -113,6 +124,8 @@ int main(int argc, char **argv)
     int nd = k->ndof, nout = 0;
     for (int i = 0; i < FM_NQUANT; i++)
         nout = k->nout[i] > nout ? k->nout[i] : nout;
+    if (nd * nd + nd > nout)
+        nout = nd * nd + nd; /* mass_h */
     run r = {k, calloc(NSTATE * nd, sizeof(double)),
              calloc(NSTATE * nd, sizeof(double)),
              calloc(m->nparam + 1, sizeof(double)), calloc(nout, sizeof(double)),
@@ -126,8 +139,9 @@ int main(int argc, char **argv)
     }
     for (int i = 0; i < m->nparam; i++)
         r.p[i] = m->param_default[i];
-    printf("%s %s: M %.0f ns, h %.0f ns per call\n", m->name, argv[2],
-           ns_per_call(run_mass, &r), ns_per_call(run_h, &r));
+    printf("%s %s: M %.0f ns, h %.0f ns, M+h fused %.0f ns per call\n",
+           m->name, argv[2], ns_per_call(run_mass, &r), ns_per_call(run_h, &r),
+           ns_per_call(run_mass_h, &r));
     free(r.q);
     free(r.qd);
     free(r.p);

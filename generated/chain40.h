@@ -44,7 +44,7 @@
  *   q[39]	link40           revolute  actuated
  * parameters p[], with their defaults:
  *   (none)
- * bodies with mass: 40; work array: 923 doubles
+ * bodies with mass: 40; work array: 1033 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
  * mass          1600   2305     12    7787    9305     0    78     0
@@ -55,6 +55,7 @@
  * J_tcp          240   1123      6    1680    2170     0    78     0
  * Jdqd_tcp         6   1022      6    1641    2879     0    80     0
  * com            120    902      5    1490    1937     0    80     0
+ * mass_h        1640   3697     19   11131   13949     0    78     0
  */
 #ifndef CHAIN40_H
 #define CHAIN40_H
@@ -63,7 +64,7 @@
  * array w chain40_NWORK; kernel NAME writes chain40_NOUT_NAME values */
 #define chain40_NDOF 40
 #define chain40_NBODY 40
-#define chain40_NWORK 923
+#define chain40_NWORK 1033
 #define chain40_NPARAM 0
 #define chain40_NOUT_mass 1600
 #define chain40_NOUT_h 40
@@ -73,6 +74,7 @@
 #define chain40_NOUT_J_tcp 240
 #define chain40_NOUT_Jdqd_tcp 6
 #define chain40_NOUT_com 120
+#define chain40_NOUT_mass_h 1640
 
 /* M(q), ndof x ndof, row-major, symmetric */
 void chain40_mass(const double *q, const double *qd, const double *p,
@@ -97,6 +99,9 @@ void chain40_Jdqd_tcp(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* centre of mass of each body with mass, 3 x nbody */
 void chain40_com(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* M then h in one call, out = [M | h]: what they share is computed once */
+void chain40_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
 
 #endif

@@ -22,6 +22,7 @@
  * J_tcp           24     42      1      12      22     0     8     0
  * Jdqd_tcp         6     27      1      14      25     0     8     0
  * com              9     25      1      14      28     0     8     0
+ * mass_h          20     80      1      77     107     0     6     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -381,5 +382,123 @@ void planar2r_flex_com(
     out[6] = C0*ptcp0_x - S0*ptcp0_y;
     out[7] = C0*ptcp0_y + S0*ptcp0_x;
     out[8] = 0;
+}
+
+//---- mass_h ----
+
+/* mass_h: M(q) then h(q,qd) in one call: out = [M (ndof x ndof, row-major) | h (ndof)].
+ * 20 entries, 80 statements in 1 chunk; 77 add, 107 mul, 0 div, 6 trig, 0 other */
+void planar2r_flex_mass_h(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    (void)p;
+    w[3] = 0;
+    w[7] = 0;
+    w[11] = 1;
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
+    w[15] = S1;
+    w[19] = -C1;
+    w[23] = 0;
+    w[42] = 0;
+    w[43] = 0;
+    const double S2 = sin(q[2]);
+    const double C2 = cos(q[2]);
+    const double R2_21 = C1*S2 + S1*C2;
+    const double S3 = sin(q[3]);
+    const double C3 = cos(q[3]);
+    const double R2_11 = C1*C2 - S1*S2;
+    const double t1 = C1 + 0.5333333333333333*(R2_11*C3 - R2_21*S3);
+    const double t2 = S1 + 0.5333333333333333*(R2_11*S3 + R2_21*C3);
+    const double t3 = 90*(t1*t1) + 90*(t2*t2);
+    const double F2_3 = 6.437500000000007 + (t3 - (90*(S1*t2) + 90*(C1*t1)));
+    w[44] = F2_3;
+    const double Ic3_hy = 90*t2;
+    const double F2_4 = 90*S1 - Ic3_hy;
+    w[45] = F2_4;
+    const double Ic3_hx = 90*t1;
+    const double F2_5 = Ic3_hx - 90*C1;
+    w[46] = F2_5;
+    w[47] = 0;
+    w[2] = 0;
+    w[6] = 0;
+    w[10] = 1;
+    w[14] = S1;
+    w[18] = -C1;
+    w[22] = 0;
+    w[36] = 0;
+    w[37] = 0;
+    w[38] = F2_3;
+    w[39] = F2_4;
+    w[40] = F2_5;
+    w[41] = 0;
+    w[1] = 0;
+    w[5] = 0;
+    w[9] = 1;
+    w[13] = 0;
+    w[17] = 0;
+    w[21] = 0;
+    w[30] = 0;
+    w[31] = 0;
+    const double Ic1_zz = 39.83333333333334 + t3;
+    w[32] = Ic1_zz;
+    const double Ic1_hy = 50*S1 + Ic3_hy;
+    w[33] = -Ic1_hy;
+    const double Ic1_hx = 50*C1 + Ic3_hx;
+    w[34] = Ic1_hx;
+    w[35] = 0;
+    w[0] = 0;
+    w[4] = 0;
+    w[8] = 1;
+    w[12] = 0;
+    w[16] = 0;
+    w[20] = 0;
+    w[24] = 0;
+    w[25] = 0;
+    w[26] = Ic1_zz;
+    w[27] = -Ic1_hy;
+    w[28] = Ic1_hx;
+    w[29] = 0;
+    const double wL1_z = qd[0] + qd[1];
+    const double t4 = wL1_z*wL1_z;
+    const double aL2_y = S2*t4;
+    const double t5 = C2*t4;
+    const double aL3_y = C3*aL2_y + S3*t5;
+    const double fL3_3 = 48*aL3_y;
+    const double wL3_z = wL1_z + qd[2] + qd[3];
+    const double fL3_4 = 90*(S3*aL2_y - C3*t5) - 48*(wL3_z*wL3_z);
+    const double fL1_3 = fL3_3 + (C2*(90*(C3*aL3_y) + S3*fL3_4) + S2*(C3*fL3_4 - 90*(S3*aL3_y)));
+    out[16] = fL1_3;
+    out[17] = fL1_3;
+    out[18] = fL3_3;
+    out[19] = fL3_3;
+    /* M_ij = M_ji = S_i . F_j for every ancestor i of j (i = j
+     * included): S_i is the motion axis of DOF i, F_j the
+     * composite inertia of the subtree of j times S_j, both
+     * computed above.  A loop, because the 10 products are all
+     * alike and expanded they would be most of the code fetched
+     * on every call. */
+    {
+        const double *S = w + 0; /* S[c*4 + i]: component c of S_i */
+        const double *F = w + 24; /* F[6*j + c] */
+        for (int j = 0; j < 4; j++) {
+            const double *g = F + 6 * j;
+            double *row = out + 4 * j;
+            int i = 0;
+            for (; i + 4 <= j + 1; i += 4)
+                for (int k = i; k < i + 4; k++)
+                    row[k] = (S[k] * g[0] + S[4 + k] * g[1] + S[8 + k] * g[2]) +
+                             (S[12 + k] * g[3] + S[16 + k] * g[4] + S[20 + k] * g[5]);
+            for (; i <= j; i++)
+                row[i] = (S[i] * g[0] + S[4 + i] * g[1] + S[8 + i] * g[2]) +
+                         (S[12 + i] * g[3] + S[16 + i] * g[4] + S[20 + i] * g[5]);
+        }
+        for (int j = 1; j < 4; j++) /* M is symmetric */
+            for (int i = 0; i < j; i++)
+                out[4 * i + j] = out[4 * j + i];
+    }
+    out[0] += 5; /* armature */
+    out[10] += 2; /* armature */
 }
 

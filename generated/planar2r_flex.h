@@ -22,6 +22,7 @@
  * J_tcp           24     42      1      12      22     0     8     0
  * Jdqd_tcp         6     27      1      14      25     0     8     0
  * com              9     25      1      14      28     0     8     0
+ * mass_h          20     80      1      77     107     0     6     0
  */
 #ifndef PLANAR2R_FLEX_H
 #define PLANAR2R_FLEX_H
@@ -40,6 +41,7 @@
 #define planar2r_flex_NOUT_J_tcp 24
 #define planar2r_flex_NOUT_Jdqd_tcp 6
 #define planar2r_flex_NOUT_com 9
+#define planar2r_flex_NOUT_mass_h 20
 #define planar2r_flex_P_k_s1_t 0
 #define planar2r_flex_P_d_s1_t 1
 #define planar2r_flex_P_k_s2_t 2
@@ -68,6 +70,9 @@ void planar2r_flex_Jdqd_tcp(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* centre of mass of each body with mass, 3 x nbody */
 void planar2r_flex_com(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* M then h in one call, out = [M | h]: what they share is computed once */
+void planar2r_flex_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
 
 #endif

@@ -20,6 +20,7 @@
  * J_tcp           12     19      1       5      13     0     4     0
  * Jdqd_tcp         6     16      1       6      14     0     4     0
  * com              9     17      1       6      14     0     4     0
+ * mass_h           6     36      1      28      37     0     2     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -281,5 +282,79 @@ void planar2r_flex_rigid_com(
     out[6] = C0*ptcp0_x - 0.8*t1;
     out[7] = 0.8*t3 + S0*ptcp0_x;
     out[8] = 0;
+}
+
+//---- mass_h ----
+
+/* mass_h: M(q) then h(q,qd) in one call: out = [M (ndof x ndof, row-major) | h (ndof)].
+ * 6 entries, 36 statements in 1 chunk; 28 add, 37 mul, 0 div, 2 trig, 0 other */
+void planar2r_flex_rigid_mass_h(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    (void)p;
+    w[1] = 0;
+    w[3] = 0;
+    w[5] = 1;
+    w[7] = 0;
+    w[9] = -1;
+    w[11] = 0;
+    w[18] = 0;
+    w[19] = 0;
+    const double C1 = cos(q[1]);
+    const double S1 = sin(q[1]);
+    const double t1 = 1 + 0.5333333333333333*C1;
+    const double t2 = 90*(t1*t1) + 25.6*(S1*S1);
+    const double Ic1_hx = 90*t1;
+    w[20] = 6.437500000000007 + (t2 - Ic1_hx);
+    const double Ic1_hy = 48*S1;
+    w[21] = -Ic1_hy;
+    w[22] = Ic1_hx - 90;
+    w[23] = 0;
+    w[0] = 0;
+    w[2] = 0;
+    w[4] = 1;
+    w[6] = 0;
+    w[8] = 0;
+    w[10] = 0;
+    w[12] = 0;
+    w[13] = 0;
+    w[14] = 39.83333333333334 + t2;
+    w[15] = -Ic1_hy;
+    w[16] = 50 + Ic1_hx;
+    w[17] = 0;
+    const double t3 = qd[0]*qd[0];
+    const double aL1_y = S1*t3;
+    const double fL1_3 = 48*aL1_y;
+    const double wL1_z = qd[0] + qd[1];
+    out[4] = fL1_3 + (90*(C1*aL1_y) - S1*(90*(C1*t3) + 48*(wL1_z*wL1_z)));
+    out[5] = fL1_3;
+    /* M_ij = M_ji = S_i . F_j for every ancestor i of j (i = j
+     * included): S_i is the motion axis of DOF i, F_j the
+     * composite inertia of the subtree of j times S_j, both
+     * computed above.  A loop, because the 3 products are all
+     * alike and expanded they would be most of the code fetched
+     * on every call. */
+    {
+        const double *S = w + 0; /* S[c*2 + i]: component c of S_i */
+        const double *F = w + 12; /* F[6*j + c] */
+        for (int j = 0; j < 2; j++) {
+            const double *g = F + 6 * j;
+            double *row = out + 2 * j;
+            int i = 0;
+            for (; i + 4 <= j + 1; i += 4)
+                for (int k = i; k < i + 4; k++)
+                    row[k] = (S[k] * g[0] + S[2 + k] * g[1] + S[4 + k] * g[2]) +
+                             (S[6 + k] * g[3] + S[8 + k] * g[4] + S[10 + k] * g[5]);
+            for (; i <= j; i++)
+                row[i] = (S[i] * g[0] + S[2 + i] * g[1] + S[4 + i] * g[2]) +
+                         (S[6 + i] * g[3] + S[8 + i] * g[4] + S[10 + i] * g[5]);
+        }
+        for (int j = 1; j < 2; j++) /* M is symmetric */
+            for (int i = 0; i < j; i++)
+                out[2 * i + j] = out[2 * j + i];
+    }
+    out[0] += 5; /* armature */
+    out[3] += 2; /* armature */
 }
 

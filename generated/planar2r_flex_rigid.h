@@ -20,6 +20,7 @@
  * J_tcp           12     19      1       5      13     0     4     0
  * Jdqd_tcp         6     16      1       6      14     0     4     0
  * com              9     17      1       6      14     0     4     0
+ * mass_h           6     36      1      28      37     0     2     0
  */
 #ifndef PLANAR2R_FLEX_RIGID_H
 #define PLANAR2R_FLEX_RIGID_H
@@ -38,6 +39,7 @@
 #define planar2r_flex_rigid_NOUT_J_tcp 12
 #define planar2r_flex_rigid_NOUT_Jdqd_tcp 6
 #define planar2r_flex_rigid_NOUT_com 9
+#define planar2r_flex_rigid_NOUT_mass_h 6
 #define planar2r_flex_rigid_P_k_s1_t 0
 #define planar2r_flex_rigid_P_d_s1_t 1
 #define planar2r_flex_rigid_P_k_s2_t 2
@@ -66,6 +68,9 @@ void planar2r_flex_rigid_Jdqd_tcp(const double *q, const double *qd, const doubl
     double *out, double *w);
 /* centre of mass of each body with mass, 3 x nbody */
 void planar2r_flex_rigid_com(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* M then h in one call, out = [M | h]: what they share is computed once */
+void planar2r_flex_rigid_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
 
 #endif

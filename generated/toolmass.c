@@ -22,6 +22,7 @@
  * J_tcp           24     24      1       0       0     0     0     0
  * Jdqd_tcp         6      6      1       0       0     0     0     0
  * com              9      9      1       2       0     0     0     0
+ * mass_h          20     54      1      52      65     0     0     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -282,5 +283,96 @@ void toolmass_com(
     out[6] = q[0] + q[2];
     out[7] = q[1] + q[3];
     out[8] = 0;
+}
+
+//---- mass_h ----
+
+/* mass_h: M(q) then h(q,qd) in one call: out = [M (ndof x ndof, row-major) | h (ndof)].
+ * 20 entries, 54 statements in 1 chunk; 52 add, 65 mul, 0 div, 0 trig, 0 other */
+void toolmass_mass_h(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    (void)qd;
+    (void)p;
+    w[3] = 0;
+    w[7] = 0;
+    w[11] = 0;
+    w[15] = 1;
+    w[19] = 0;
+    w[23] = 0;
+    w[42] = 0;
+    const double Ic3_hz = 200*q[2];
+    w[43] = Ic3_hz;
+    w[44] = 0;
+    w[45] = 200;
+    w[46] = 0;
+    w[47] = 0;
+    w[2] = 0;
+    w[6] = 0;
+    w[10] = 0;
+    w[14] = 0;
+    w[18] = 0;
+    w[22] = 1;
+    w[36] = 0;
+    const double Ic3_hx = 200*(q[1] + q[3]);
+    w[37] = -Ic3_hx;
+    w[38] = 0;
+    w[39] = 0;
+    w[40] = 0;
+    w[41] = 200;
+    w[1] = 0;
+    w[5] = 0;
+    w[9] = 0;
+    w[13] = 1;
+    w[17] = 0;
+    w[21] = 0;
+    w[30] = 0;
+    w[31] = Ic3_hz;
+    w[32] = 0;
+    w[33] = 250;
+    w[34] = 0;
+    w[35] = 0;
+    w[0] = 0;
+    w[4] = 0;
+    w[8] = 0;
+    w[12] = 0;
+    w[16] = 0;
+    w[20] = 1;
+    w[24] = 0;
+    w[25] = -(50*q[1] + Ic3_hx);
+    w[26] = 0;
+    w[27] = 0;
+    w[28] = 0;
+    w[29] = 300;
+    out[16] = 0;
+    out[17] = 0;
+    out[18] = 0;
+    out[19] = 0;
+    /* M_ij = M_ji = S_i . F_j for every ancestor i of j (i = j
+     * included): S_i is the motion axis of DOF i, F_j the
+     * composite inertia of the subtree of j times S_j, both
+     * computed above.  A loop, because the 10 products are all
+     * alike and expanded they would be most of the code fetched
+     * on every call. */
+    {
+        const double *S = w + 0; /* S[c*4 + i]: component c of S_i */
+        const double *F = w + 24; /* F[6*j + c] */
+        for (int j = 0; j < 4; j++) {
+            const double *g = F + 6 * j;
+            double *row = out + 4 * j;
+            int i = 0;
+            for (; i + 4 <= j + 1; i += 4)
+                for (int k = i; k < i + 4; k++)
+                    row[k] = (S[k] * g[0] + S[4 + k] * g[1] + S[8 + k] * g[2]) +
+                             (S[12 + k] * g[3] + S[16 + k] * g[4] + S[20 + k] * g[5]);
+            for (; i <= j; i++)
+                row[i] = (S[i] * g[0] + S[4 + i] * g[1] + S[8 + i] * g[2]) +
+                         (S[12 + i] * g[3] + S[16 + i] * g[4] + S[20 + i] * g[5]);
+        }
+        for (int j = 1; j < 4; j++) /* M is symmetric */
+            for (int i = 0; i < j; i++)
+                out[4 * i + j] = out[4 * j + i];
+    }
 }
 

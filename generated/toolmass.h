@@ -22,6 +22,7 @@
  * J_tcp           24     24      1       0       0     0     0     0
  * Jdqd_tcp         6      6      1       0       0     0     0     0
  * com              9      9      1       2       0     0     0     0
+ * mass_h          20     54      1      52      65     0     0     0
  */
 #ifndef TOOLMASS_H
 #define TOOLMASS_H
@@ -40,6 +41,7 @@
 #define toolmass_NOUT_J_tcp 24
 #define toolmass_NOUT_Jdqd_tcp 6
 #define toolmass_NOUT_com 9
+#define toolmass_NOUT_mass_h 20
 #define toolmass_P_k_tool_x 0
 #define toolmass_P_d_tool_x 1
 #define toolmass_P_k_tool_y 2
@@ -68,6 +70,9 @@ void toolmass_Jdqd_tcp(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* centre of mass of each body with mass, 3 x nbody */
 void toolmass_com(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* M then h in one call, out = [M | h]: what they share is computed once */
+void toolmass_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
 
 #endif

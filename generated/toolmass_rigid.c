@@ -20,6 +20,7 @@
  * J_tcp           12     12      1       0       0     0     0     0
  * Jdqd_tcp         6      6      1       0       0     0     0     0
  * com              9      9      1       0       0     0     0     0
+ * mass_h           6     26      1      15      20     0     0     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -239,5 +240,68 @@ void toolmass_rigid_com(
     out[6] = q[0];
     out[7] = q[1];
     out[8] = 0;
+}
+
+//---- mass_h ----
+
+/* mass_h: M(q) then h(q,qd) in one call: out = [M (ndof x ndof, row-major) | h (ndof)].
+ * 6 entries, 26 statements in 1 chunk; 15 add, 20 mul, 0 div, 0 trig, 0 other */
+void toolmass_rigid_mass_h(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    (void)qd;
+    (void)p;
+    w[1] = 0;
+    w[3] = 0;
+    w[5] = 0;
+    w[7] = 1;
+    w[9] = 0;
+    w[11] = 0;
+    w[18] = 0;
+    w[19] = 0;
+    w[20] = 0;
+    w[21] = 250;
+    w[22] = 0;
+    w[23] = 0;
+    w[0] = 0;
+    w[2] = 0;
+    w[4] = 0;
+    w[6] = 0;
+    w[8] = 0;
+    w[10] = 1;
+    w[12] = 0;
+    w[13] = -250*q[1];
+    w[14] = 0;
+    w[15] = 0;
+    w[16] = 0;
+    w[17] = 300;
+    out[4] = 0;
+    out[5] = 0;
+    /* M_ij = M_ji = S_i . F_j for every ancestor i of j (i = j
+     * included): S_i is the motion axis of DOF i, F_j the
+     * composite inertia of the subtree of j times S_j, both
+     * computed above.  A loop, because the 3 products are all
+     * alike and expanded they would be most of the code fetched
+     * on every call. */
+    {
+        const double *S = w + 0; /* S[c*2 + i]: component c of S_i */
+        const double *F = w + 12; /* F[6*j + c] */
+        for (int j = 0; j < 2; j++) {
+            const double *g = F + 6 * j;
+            double *row = out + 2 * j;
+            int i = 0;
+            for (; i + 4 <= j + 1; i += 4)
+                for (int k = i; k < i + 4; k++)
+                    row[k] = (S[k] * g[0] + S[2 + k] * g[1] + S[4 + k] * g[2]) +
+                             (S[6 + k] * g[3] + S[8 + k] * g[4] + S[10 + k] * g[5]);
+            for (; i <= j; i++)
+                row[i] = (S[i] * g[0] + S[2 + i] * g[1] + S[4 + i] * g[2]) +
+                         (S[6 + i] * g[3] + S[8 + i] * g[4] + S[10 + i] * g[5]);
+        }
+        for (int j = 1; j < 2; j++) /* M is symmetric */
+            for (int i = 0; i < j; i++)
+                out[2 * i + j] = out[2 * j + i];
+    }
 }
 

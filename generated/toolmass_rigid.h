@@ -20,6 +20,7 @@
  * J_tcp           12     12      1       0       0     0     0     0
  * Jdqd_tcp         6      6      1       0       0     0     0     0
  * com              9      9      1       0       0     0     0     0
+ * mass_h           6     26      1      15      20     0     0     0
  */
 #ifndef TOOLMASS_RIGID_H
 #define TOOLMASS_RIGID_H
@@ -38,6 +39,7 @@
 #define toolmass_rigid_NOUT_J_tcp 12
 #define toolmass_rigid_NOUT_Jdqd_tcp 6
 #define toolmass_rigid_NOUT_com 9
+#define toolmass_rigid_NOUT_mass_h 6
 #define toolmass_rigid_P_k_tool_x 0
 #define toolmass_rigid_P_d_tool_x 1
 #define toolmass_rigid_P_k_tool_y 2
@@ -66,6 +68,9 @@ void toolmass_rigid_Jdqd_tcp(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* centre of mass of each body with mass, 3 x nbody */
 void toolmass_rigid_com(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* M then h in one call, out = [M | h]: what they share is computed once */
+void toolmass_rigid_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
 
 #endif

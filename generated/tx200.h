@@ -112,7 +112,7 @@
  *   p[66]	d_link6_x        = 450 (damping)
  *   p[67]	k_link6_y        = 450000 (stiffness)
  *   p[68]	d_link6_y        = 450 (damping)
- * bodies with mass: 15; work array: 720 doubles
+ * bodies with mass: 15; work array: 726 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
  * mass          1600   1217      7    5378    6820     0    78     0
@@ -123,6 +123,7 @@
  * J_tcp          240    715      4     511     929     0    80     0
  * Jdqd_tcp         6    575      3     641    1118     0    80     0
  * com             45    400      2     334     575     0    80     0
+ * mass_h        1640   1782      9    6160    8005     0    78     0
  */
 #ifndef TX200_H
 #define TX200_H
@@ -131,7 +132,7 @@
  * array w tx200_NWORK; kernel NAME writes tx200_NOUT_NAME values */
 #define tx200_NDOF 40
 #define tx200_NBODY 15
-#define tx200_NWORK 720
+#define tx200_NWORK 726
 #define tx200_NPARAM 69
 #define tx200_NOUT_mass 1600
 #define tx200_NOUT_h 40
@@ -141,6 +142,7 @@
 #define tx200_NOUT_J_tcp 240
 #define tx200_NOUT_Jdqd_tcp 6
 #define tx200_NOUT_com 45
+#define tx200_NOUT_mass_h 1640
 #define tx200_P_spindle_mass 0
 #define tx200_P_k_link1_z 1
 #define tx200_P_d_link1_z 2
@@ -234,6 +236,9 @@ void tx200_Jdqd_tcp(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* centre of mass of each body with mass, 3 x nbody */
 void tx200_com(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* M then h in one call, out = [M | h]: what they share is computed once */
+void tx200_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
 
 #endif

@@ -78,7 +78,7 @@
  *   p[66]	d_link6_x        = 450 (damping)
  *   p[67]	k_link6_y        = 450000 (stiffness)
  *   p[68]	d_link6_y        = 450 (damping)
- * bodies with mass: 15; work array: 72 doubles
+ * bodies with mass: 15; work array: 112 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
  * mass            36    168      1     277     344     0     8     0
@@ -89,6 +89,7 @@
  * J_tcp           36     78      1      43      80     0    10     0
  * Jdqd_tcp         6     79      1      83     155     0    12     0
  * com             45     83      1      57      79     0    10     0
+ * mass_h          42    257      2     407     549     0    10     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -821,5 +822,391 @@ void tx200_rigid_com(
     out[42] = C0*t20 - 0.319*t16;
     out[43] = 0.319*t19 + S0*t20;
     out[44] = 0.642 + (p5_z + 0.125*R4_32);
+}
+
+//---- mass_h ----
+
+// mass_h, part 1 of 2
+FM_CHUNK void tx200_rigid_mass_h_0(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    (void)out;
+    const double C1 = cos(q[1]);
+    w[0] = C1;
+    const double S1 = sin(q[1]);
+    w[1] = S1;
+    const double S2 = sin(q[2]);
+    w[2] = S2;
+    const double C2 = cos(q[2]);
+    w[3] = C2;
+    const double R2_12 = C1*S2 + S1*C2;
+    const double C4 = cos(q[4]);
+    w[4] = C4;
+    const double S4 = sin(q[4]);
+    w[5] = S4;
+    const double t1 = S1*S2;
+    const double t2 = C1*C2;
+    const double R2_11 = t1 - t2;
+    const double C3 = cos(q[3]);
+    w[6] = C3;
+    const double S3 = sin(q[3]);
+    w[7] = S3;
+    const double R4_12 = R2_12*C4 - R2_11*C3*S4;
+    w[45] = R4_12;
+    const double R4_22 = S3*S4;
+    w[51] = R4_22;
+    const double R2_32 = t2 - t1;
+    const double R4_32 = R2_32*C4 - R2_12*C3*S4;
+    w[57] = R4_32;
+    const double t3 = R4_22*R4_32;
+    const double p2_z = 0.95*C1;
+    const double p3_z = p2_z + 0.8*R2_32;
+    const double p5_z = p3_z + 0.194*R4_32;
+    const double oz5_x = 0.194*t3 - R4_22*p5_z;
+    w[63] = oz5_x;
+    const double t4 = 0.95*S1;
+    const double t5 = t4 + 0.8*R2_12;
+    const double t6 = t5 + 0.194*R4_12;
+    const double p5_x = 0.25 + t6;
+    const double oz5_y = R4_12*p5_z - R4_32*p5_x;
+    w[69] = oz5_y;
+    const double t7 = R4_12*R4_22;
+    const double oz5_z = R4_22*p5_x - 0.194*t7;
+    w[75] = oz5_z;
+    const double t8 = R4_12*R4_32;
+    const double t9 = p5_z + 0.125*R4_32;
+    const double t10 = 0.25 + (t6 + 0.125*R4_12);
+    const double t11 = p[0]*t10;
+    const double t12 = 0.25 + (t6 - 0.025*R4_12);
+    const double t13 = p5_z - 0.025*R4_32;
+    const double Ic5_xz = 0.003458333333333333*t8 - 5*(t12*t13) - (0.12925000000000003*t8 + t9*t11);
+    const double Ic5_xy = 0.003458333333333333*t7 - 0.8450000000000001*(R4_22*t12) - (0.12925000000000003*t7 + 0.319*(R4_22*t11));
+    const double t14 = R4_12*R4_12;
+    const double t15 = R4_22*p[0];
+    const double t16 = 0.101761*(R4_22*t15);
+    const double t17 = p[0]*t9;
+    const double t18 = t9*t17;
+    const double t19 = R4_22*R4_22;
+    const double t20 = 0.14280500000000002*t19;
+    const double t21 = 5*(t13*t13);
+    const double t22 = t16 + t18 - 0.12925000000000003*t14 + (0.003458333333333333*t14 + (t20 + t21));
+    const double Ic5_hy = 0.319*t15 + 0.8450000000000001*R4_22;
+    const double Ic5_hz = t17 + 5*t13;
+    w[106] = R4_32*Ic5_xz + (R4_22*Ic5_xy + R4_12*(0.1887916666666667 + t22)) + (oz5_z*Ic5_hy - oz5_y*Ic5_hz);
+    const double Ic5_yz = 0.003458333333333333*t3 - 0.8450000000000001*(R4_22*t13) - (0.12925000000000003*t3 + 0.319*(t9*t15));
+    const double t23 = t10*t11;
+    const double t24 = 5*(t12*t12);
+    const double t25 = t23 + t18 - 0.12925000000000003*t19 + (0.003458333333333333*t19 + (t24 + t21));
+    const double Ic5_hx = t11 + 5*t12;
+    w[107] = R4_32*Ic5_yz + (R4_22*(0.1887916666666667 + t25) + R4_12*Ic5_xy) + (oz5_x*Ic5_hz - oz5_z*Ic5_hx);
+    const double t26 = R4_32*R4_32;
+    const double t27 = t23 + t16 - 0.12925000000000003*t26 + (0.003458333333333333*t26 + (t24 + t20));
+    w[108] = R4_32*(0.1887916666666667 + t27) + (R4_22*Ic5_yz + R4_12*Ic5_xz) + (oz5_y*Ic5_hx - oz5_x*Ic5_hy);
+    const double Ic5_m = 5 + p[0];
+    w[8] = Ic5_m;
+    w[109] = oz5_x*Ic5_m - (R4_32*Ic5_hy - R4_22*Ic5_hz);
+    w[110] = oz5_y*Ic5_m - (R4_12*Ic5_hz - R4_32*Ic5_hx);
+    w[111] = oz5_z*Ic5_m - (R4_22*Ic5_hx - R4_12*Ic5_hy);
+    const double R4_13 = R2_11*S3;
+    w[44] = R4_13;
+    w[50] = C3;
+    const double R4_33 = R2_12*S3;
+    w[56] = R4_33;
+    const double t28 = C3*p3_z;
+    w[62] = -t28;
+    const double p3_x = 0.25 + t5;
+    const double oz4_y = p3_z*R4_13 - p3_x*R4_33;
+    w[68] = oz4_y;
+    const double oz4_z = C3*p3_x;
+    w[74] = oz4_z;
+    const double Ic4_xz = Ic5_xz - (0.04333333333333333*(R4_13*R4_33) + 25*(p3_x*p3_z));
+    const double Ic4_xy = Ic5_xy - 0.04333333333333333*(C3*R4_13);
+    const double t29 = 25*(p3_z*p3_z);
+    const double t30 = t29 - 0.04333333333333333*(R4_13*R4_13) + t22;
+    const double Ic4_hz = 25*p3_z + Ic5_hz;
+    w[100] = R4_33*Ic4_xz + (C3*Ic4_xy + R4_13*(0.31212500000000004 + t30)) + (oz4_z*Ic5_hy - oz4_y*Ic4_hz);
+    const double Ic4_yz = Ic5_yz - 0.04333333333333333*(C3*R4_33);
+    const double t31 = 25*(p3_x*p3_x);
+    const double t32 = t31 + t29 - 0.04333333333333333*(C3*C3) + t25;
+    const double Ic4_hx = 25*p3_x + Ic5_hx;
+    w[101] = R4_33*Ic4_yz + (C3*(0.31212500000000004 + t32) + R4_13*Ic4_xy) - (oz4_z*Ic4_hx + t28*Ic4_hz);
+    const double t33 = t31 - 0.04333333333333333*(R4_33*R4_33) + t27;
+    w[102] = R4_33*(0.31212500000000004 + t33) + (C3*Ic4_yz + R4_13*Ic4_xz) + (t28*Ic5_hy + oz4_y*Ic4_hx);
+    const double Ic4_m = 30 + p[0];
+    w[103] = -(t28*Ic4_m + (R4_33*Ic5_hy - C3*Ic4_hz));
+    w[104] = oz4_y*Ic4_m - (R4_13*Ic4_hz - R4_33*Ic4_hx);
+    w[105] = oz4_z*Ic4_m - (C3*Ic4_hx - R4_13*Ic5_hy);
+    w[43] = R2_12;
+    w[49] = 0;
+    w[55] = R2_32;
+    w[61] = 0;
+    const double oz3_y = R2_12*p3_z - R2_32*p3_x;
+    w[67] = oz3_y;
+    w[73] = 0;
+    const double t34 = R2_12*R2_32;
+    const double t35 = 0.25 + (t5 - 0.15*R2_12);
+    const double t36 = p3_z - 0.15*R2_32;
+    const double Ic3_xz = Ic4_xz - (0.312*t34 + 80*(t35*t36));
+    const double t37 = 80*(t36*t36);
+    const double Ic3_hz = 80*t36 + Ic4_hz;
+    w[94] = R2_32*Ic3_xz + R2_12*(1.2001249999999999 + (t37 - 0.312*(R2_12*R2_12) + t30)) - oz3_y*Ic3_hz;
+    w[95] = R2_32*Ic4_yz + R2_12*Ic4_xy;
+    const double t38 = R2_32*R2_32;
+    const double t39 = 80*(t35*t35);
+    const double t40 = t39 - 0.312*t38 + t33;
+    const double Ic3_hx = 80*t35 + Ic4_hx;
+    w[96] = R2_32*(1.2001249999999999 + t40) + R2_12*Ic3_xz + oz3_y*Ic3_hx;
+    w[97] = -R2_32*Ic5_hy;
+    w[98] = oz3_y*(110 + p[0]) - (R2_12*Ic3_hz - R2_32*Ic3_hx);
+    w[99] = R2_12*Ic5_hy;
+    w[42] = 0;
+    w[48] = 1;
+    w[54] = 0;
+    w[60] = -p2_z;
+    w[66] = 0;
+    const double p2_x = 0.25 + t4;
+    w[72] = p2_x;
+    w[88] = Ic4_xy + p2_x*Ic5_hy;
+    const double t41 = 0.25 + (t4 + 0.4*R2_12);
+    const double t42 = 120*(t41*t41);
+    const double t43 = p2_z + 0.4*R2_32;
+    const double t44 = t42 + 120*(t43*t43) + (t39 + t37 + t32);
+    const double Ic2_hx = 120*t41 + Ic3_hx;
+    const double Ic2_hz = 120*t43 + Ic3_hz;
+    w[89] = 8.032124999999997 + (t44 - (p2_x*Ic2_hx + 0.95*(C1*Ic2_hz)));
+    w[90] = Ic4_yz + 0.95*(C1*Ic5_hy);
+    const double Ic2_m = 230 + p[0];
+    w[91] = Ic2_hz - 0.95*(C1*Ic2_m);
+    w[92] = 0;
+    w[93] = p2_x*Ic2_m - Ic2_hx;
+    w[41] = 0;
+    w[47] = 1;
+    w[53] = 0;
+    w[59] = 0;
+    w[65] = 0;
+    w[71] = 0.25;
+    w[82] = Ic4_xy + 0.25*Ic5_hy;
+    const double t45 = 0.25 + 0.475*S1;
+    const double t46 = 220*(t45*t45);
+    const double t47 = C1*C1;
+    const double Ic1_hx = 220*t45 + Ic2_hx;
+    w[83] = 25.81545833333332 + (t46 + 49.637499999999996*t47 + t44 - 0.25*Ic1_hx);
+    w[84] = Ic4_yz;
+    w[85] = 104.5*C1 + Ic2_hz;
+    w[86] = 0;
+    w[87] = 0.25*(450 + p[0]) - Ic1_hx;
+    w[40] = 0;
+    w[46] = 0;
+    w[52] = 1;
+    w[58] = 0;
+    w[64] = 0;
+    w[70] = 0;
+    const double Ic1_xz = Ic3_xz - (5.967999999999998*t34 + 120*(t41*t43)) - (15.308333333333325*(C1*S1) + 104.5*(C1*t45));
+    w[76] = 2.5 + Ic1_xz;
+    w[77] = Ic4_yz;
+    w[78] = 39.565458333333325 + (t46 - 15.308333333333325*t47 + (t42 - 5.967999999999998*t38 + t40));
+    w[79] = -Ic5_hy;
+    w[80] = 25 + Ic1_hx;
+    w[81] = 0;
+    const double wL1_x = C1*qd[0];
+    w[9] = wL1_x;
+    const double t48 = qd[1]*wL1_x;
+    w[10] = t48;
+    const double t49 = S1*qd[0];
+    w[11] = t49;
+    const double t50 = qd[1]*t49;
+    w[12] = t50;
+    const double wL2_x = C2*t49 + S2*wL1_x;
+    w[13] = wL2_x;
+    const double t51 = S2*t48 + C2*t50 + qd[2]*wL2_x;
+    w[14] = t51;
+    const double wL2_y = C2*wL1_x - S2*t49;
+    w[15] = wL2_y;
+    const double dwL2_x = C2*t48 - S2*t50 + qd[2]*wL2_y;
+    w[16] = dwL2_x;
+    const double wL2_z = qd[1] + qd[2];
+    w[17] = wL2_z;
+    const double t52 = C3*wL2_z + S3*wL2_x;
+    w[18] = t52;
+    const double dwL3_x = C3*dwL2_x - qd[3]*t52;
+    w[19] = dwL3_x;
+    const double wL3_z = wL2_y + qd[3];
+    w[20] = wL3_z;
+    const double wL3_x = C3*wL2_x - S3*wL2_z;
+    w[21] = wL3_x;
+    const double wL4_x = S4*wL3_z + C4*wL3_x;
+    w[22] = wL4_x;
+    const double t53 = C4*t51 + S4*dwL3_x + qd[4]*wL4_x;
+    const double wL4_z = t52 + qd[4];
+    w[23] = wL4_z;
+    const double S5 = sin(q[5]);
+    w[24] = S5;
+    const double C5 = cos(q[5]);
+    w[25] = C5;
+    const double wL5_x = S5*wL4_z - C5*wL4_x;
+    w[26] = wL5_x;
+    const double t54 = 0.19191666666666668 + 0.015625*p[0];
+    w[27] = t54;
+    const double wL5_y = C5*wL4_z + S5*wL4_x;
+    w[28] = wL5_y;
+    const double t55 = t54*wL5_y;
+    w[29] = t55;
+    const double t56 = t54*wL5_x;
+    w[30] = t56;
+    const double fL5_3 = wL5_x*t55 - wL5_y*t56 - 0.06299999999999999*t53;
+    w[31] = fL5_3;
+    w[32] = 0.043333333333333335*(wL4_x*wL4_z) - 0.12333333333333334*t53 + fL5_3; /* fL4_2 */
+    const double wL4_y = C4*wL3_z - S4*wL3_x;
+    w[33] = wL4_y;
+    const double dwL4_x = C4*dwL3_x - S4*t51 + qd[4]*wL4_y;
+    w[34] = dwL4_x;
+    w[35] = wL4_y*wL4_z;
+    const double dwL4_z = S3*dwL2_x + qd[3]*wL3_x;
+    w[36] = dwL4_z;
+    w[37] = C5*dwL4_z + S5*dwL4_x - qd[5]*wL5_x; /* dwL5_y */
+    w[38] = wL4_y + qd[5]; /* wL5_z */
+    w[39] = 0.125*p[0] - 0.125;
+}
+
+// mass_h, part 2 of 2
+FM_CHUNK void tx200_rigid_mass_h_1(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    (void)q;
+    (void)p;
+    const double wL2_y = w[15];
+    const double wL2_z = w[17];
+    const double t48 = w[10];
+    const double dwL2_x = w[16];
+    const double C1 = w[0];
+    const double t49 = w[11];
+    const double S1 = w[1];
+    const double C2 = w[3];
+    const double S2 = w[2];
+    const double wL2_x = w[13];
+    const double C3 = w[6];
+    const double S3 = w[7];
+    const double t57 = w[35];
+    const double dwL4_x = w[34];
+    const double S4 = w[5];
+    const double C4 = w[4];
+    const double wL4_x = w[22];
+    const double dwL4_z = w[36];
+    const double S5 = w[24];
+    const double C5 = w[25];
+    const double t54 = w[27];
+    const double dwL5_y = w[37];
+    const double wL5_z = w[38];
+    const double wL5_x = w[26];
+    const double t58 = w[39];
+    const double wL5_y = w[28];
+    const double Ic5_m = w[8];
+    const double t51 = w[14];
+    const double fL4_2 = w[32];
+    const double wL3_x = w[21];
+    const double wL3_z = w[20];
+    const double t52 = w[18];
+    const double dwL3_x = w[19];
+    const double wL4_z = w[23];
+    const double t59 = wL2_y*wL2_z;
+    const double t60 = 1.9*t48 + (0.8*t59 + 0.8*dwL2_x);
+    const double t61 = qd[0]*qd[0];
+    const double t62 = C1*t61;
+    const double t63 = w[9]*t49;
+    const double t64 = 0.25*t62 + 0.95*t63;
+    const double t65 = 0.25*(S1*t61) + (0.95*(qd[1]*qd[1]) + 0.95*(t49*t49));
+    const double aL2_x = C2*t64 - S2*t65;
+    const double t66 = wL2_x*wL2_y;
+    const double t67 = aL2_x + 0.8*t66;
+    const double aL4_z = C3*t60 + S3*t67;
+    const double t68 = aL4_z + (0.194*t57 + 0.194*dwL4_x);
+    const double t69 = S2*t64 + C2*t65;
+    const double t70 = wL2_x*wL2_x;
+    const double t71 = wL2_z*wL2_z;
+    const double t72 = t69 + (0.8*t70 + 0.8*t71);
+    const double aL3_x = C3*t67 - S3*t60;
+    const double aL4_x = C4*aL3_x - S4*t72;
+    const double t73 = aL4_x + (0.194*(wL4_x*w[33]) - 0.194*dwL4_z);
+    const double aL5_x = S5*t68 - C5*t73;
+    const double fL5_2 = t54*dwL5_y + (wL5_z*w[30] - 0.06299999999999999*(wL5_x*wL5_z)) + t58*aL5_x;
+    const double dwL5_x = S5*dwL4_z - C5*dwL4_x + qd[5]*wL5_y;
+    const double aL5_y = C5*t68 + S5*t73;
+    const double fL5_1 = t54*dwL5_x + (0.06299999999999999*(wL5_y*wL5_z) - wL5_z*w[29]) - t58*aL5_y;
+    const double t74 = t58*wL5_y;
+    const double fL5_5 = Ic5_m*aL5_y - t58*dwL5_x + wL5_z*t74;
+    const double t75 = t58*wL5_x;
+    const double fL5_4 = Ic5_m*aL5_x + t58*dwL5_y + wL5_z*t75;
+    const double t76 = C5*fL5_5 + S5*fL5_4;
+    const double fL4_1 = 0.12333333333333334*dwL4_x - 0.043333333333333335*t57 + (S5*fL5_2 - C5*fL5_1 + 0.194*t76);
+    const double fL3_3 = C4*fL4_2 + S4*fL4_1 - 0.576*t51;
+    const double fL2_2 = fL3_3 - 0.8639999999999999*t51;
+    const double t77 = wL3_x*wL3_z;
+    const double t78 = S5*fL5_5 - C5*fL5_4;
+    const double fL4_3 = 0.08*dwL4_z + (C5*fL5_2 + S5*fL5_1 - 0.194*t78);
+    const double fL3_2 = 2.1119999999999997*t77 - 2.6879999999999997*dwL4_z - 12*aL3_x - fL4_3;
+    const double t79 = t52*wL3_z;
+    const double fL3_1 = 2.6879999999999997*dwL3_x + 2.1119999999999997*t79 - 12*aL4_z + (C4*fL4_1 - S4*fL4_2);
+    const double fL3_5 = 12*dwL3_x - 80*aL4_z + 12*t79 - (25*aL4_z + t76);
+    const double t80 = C4*t72 + S4*aL3_x;
+    const double t81 = 25*t80 + (Ic5_m*(t80 + (0.194*(wL4_x*wL4_x) + 0.194*(wL4_z*wL4_z))) + (wL5_y*t74 + wL5_x*t75));
+    const double fL4_4 = 25*aL4_x + t78;
+    const double fL3_4 = 80*aL3_x + 12*dwL4_z - 12*t77 + (S4*t81 + C4*fL4_4);
+    const double t82 = C3*fL3_5 + S3*fL3_4;
+    const double fL2_1 = 26.032*dwL2_x + 25.168*t59 + 91.19999999999999*t48 + (C3*fL3_1 - S3*fL3_2 - 0.8*t82);
+    const double fL2_6 = 228*t48 + 48*dwL2_x + 48*t59 - t82;
+    const double t83 = C1*(C2*fL2_2 + S2*fL2_1 - 2.475*w[12]) - S1*(S2*fL2_2 - C2*fL2_1 - 0.95*fL2_6 - 132.36666666666665*t48);
+    out[36] = t83 + 0.25*(209*t48 + fL2_6);
+    const double t84 = C3*fL3_4 - S3*fL3_5;
+    const double t85 = 25.168*t66 + 48*aL2_x + (C3*fL3_2 + S3*fL3_1 + 0.8*t84);
+    const double fL3_6 = 12*(t52*t52) + 12*(wL3_x*wL3_x) - 80*t72 + (S4*fL4_4 - C4*t81);
+    const double t86 = S2*(fL3_6 - (120*t69 + (48*t70 + 48*t71))) - C2*(120*aL2_x + 48*t66 + t84);
+    out[37] = 0.95*t86 - t85 - (64.94583333333333*t63 + 26.125*t62);
+    out[38] = -t85;
+    out[39] = fL3_3;
+    out[40] = fL4_3;
+    out[41] = w[31];
+}
+
+/* mass_h: M(q) then h(q,qd) in one call: out = [M (ndof x ndof, row-major) | h (ndof)].
+ * 42 entries, 257 statements in 2 chunks; 407 add, 549 mul, 0 div, 10 trig, 0 other */
+void tx200_rigid_mass_h(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    tx200_rigid_mass_h_0(q, qd, p, out, w);
+    tx200_rigid_mass_h_1(q, qd, p, out, w);
+    /* M_ij = M_ji = S_i . F_j for every ancestor i of j (i = j
+     * included): S_i is the motion axis of DOF i, F_j the
+     * composite inertia of the subtree of j times S_j, both
+     * computed above.  A loop, because the 21 products are all
+     * alike and expanded they would be most of the code fetched
+     * on every call. */
+    {
+        const double *S = w + 40; /* S[c*6 + i]: component c of S_i */
+        const double *F = w + 76; /* F[6*j + c] */
+        for (int j = 0; j < 6; j++) {
+            const double *g = F + 6 * j;
+            double *row = out + 6 * j;
+            int i = 0;
+            for (; i + 4 <= j + 1; i += 4)
+                for (int k = i; k < i + 4; k++)
+                    row[k] = (S[k] * g[0] + S[6 + k] * g[1] + S[12 + k] * g[2]) +
+                             (S[18 + k] * g[3] + S[24 + k] * g[4] + S[30 + k] * g[5]);
+            for (; i <= j; i++)
+                row[i] = (S[i] * g[0] + S[6 + i] * g[1] + S[12 + i] * g[2]) +
+                         (S[18 + i] * g[3] + S[24 + i] * g[4] + S[30 + i] * g[5]);
+        }
+        for (int j = 1; j < 6; j++) /* M is symmetric */
+            for (int i = 0; i < j; i++)
+                out[6 * i + j] = out[6 * j + i];
+    }
+    out[0] += 40; /* armature */
+    out[7] += 40; /* armature */
+    out[14] += 20; /* armature */
+    out[21] += 4; /* armature */
+    out[28] += 4; /* armature */
+    out[35] += 2; /* armature */
 }
 

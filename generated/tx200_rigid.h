@@ -78,7 +78,7 @@
  *   p[66]	d_link6_x        = 450 (damping)
  *   p[67]	k_link6_y        = 450000 (stiffness)
  *   p[68]	d_link6_y        = 450 (damping)
- * bodies with mass: 15; work array: 72 doubles
+ * bodies with mass: 15; work array: 112 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
  * mass            36    168      1     277     344     0     8     0
@@ -89,6 +89,7 @@
  * J_tcp           36     78      1      43      80     0    10     0
  * Jdqd_tcp         6     79      1      83     155     0    12     0
  * com             45     83      1      57      79     0    10     0
+ * mass_h          42    257      2     407     549     0    10     0
  */
 #ifndef TX200_RIGID_H
 #define TX200_RIGID_H
@@ -97,7 +98,7 @@
  * array w tx200_rigid_NWORK; kernel NAME writes tx200_rigid_NOUT_NAME values */
 #define tx200_rigid_NDOF 6
 #define tx200_rigid_NBODY 15
-#define tx200_rigid_NWORK 72
+#define tx200_rigid_NWORK 112
 #define tx200_rigid_NPARAM 69
 #define tx200_rigid_NOUT_mass 36
 #define tx200_rigid_NOUT_h 6
@@ -107,6 +108,7 @@
 #define tx200_rigid_NOUT_J_tcp 36
 #define tx200_rigid_NOUT_Jdqd_tcp 6
 #define tx200_rigid_NOUT_com 45
+#define tx200_rigid_NOUT_mass_h 42
 #define tx200_rigid_P_spindle_mass 0
 #define tx200_rigid_P_k_link1_z 1
 #define tx200_rigid_P_d_link1_z 2
@@ -200,6 +202,9 @@ void tx200_rigid_Jdqd_tcp(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* centre of mass of each body with mass, 3 x nbody */
 void tx200_rigid_com(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* M then h in one call, out = [M | h]: what they share is computed once */
+void tx200_rigid_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
 
 #endif

@@ -511,13 +511,16 @@ void emit_put_stmt(plan *p, FILE *f, const stmt *s, const char *indent,
         if (label) {
             p->used |= USE_OUT;
             fputs(label, f);
+        } else if (p->out_map && p->out_map[s->out] < 0) {
+            p->used |= USE_OUT;
+            fprintf(f, "out[%d]", ~p->out_map[s->out]);
         } else if (p->out_w >= 0) {
             p->used |= USE_W;
             fprintf(f, "w[%d]", p->out_w + (p->out_map ? p->out_map[s->out]
                                                          : s->out));
         } else {
             p->used |= USE_OUT;
-            fprintf(f, "out[%d]", s->out);
+            fprintf(f, "out[%d]", p->out_map ? p->out_map[s->out] : s->out);
         }
         fputs(" = ", f);
         put_expr(p, f, s->node, PREC_TOP);

@@ -9,6 +9,12 @@
  * M, when fm_dyn has its composite-rigid-body form (crb_*), is S and F in
  * straight lines, then a loop over the ancestor pairs (emit_file.c): the
  * products are all alike, and expanded they are most of the code.
+ *
+ * One more function, PREFIX_mass_h, computes out = [M | h] from one plan
+ * over the expressions of both (S and F, then the loop, for the crb
+ * form): hash-consed subexpressions they share, sin/cos and rotations
+ * first, are computed once.  It is not an fm_quantity, whose entries are
+ * one quantity each.
  */
 #ifndef FM_EMIT_H
 #define FM_EMIT_H
@@ -24,6 +30,8 @@ typedef struct fm_code {
     fm_ops ops[FM_NQUANT];
     int nstmt[FM_NQUANT];         /* statements emitted per function       */
     int nchunk[FM_NQUANT];        /* static chunks per function            */
+    fm_ops ops_mass_h;            /* PREFIX_mass_h: M and h in one call    */
+    int nstmt_mass_h, nchunk_mass_h;
 } fm_code;
 
 typedef struct fm_emit_opts {

@@ -169,47 +169,52 @@ static void put_crb_loop(FILE *f, const fm_dyn *d, int base, fm_ops *ops)
         }
 }
 
-// quantity k of d as C: chunks, then the public kernel
-static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
-                        const char *prefix, int max_stmts, int expanded,
-                        fn_stats *st, fm_error *err)
+// what one kernel computes: the expressions planned and where they go
+typedef struct kspec {
+    const char *name;   /* suffix of the function: "mass", "mass_h"      */
+    const char *doc;
+    int nentries;       /* entries of its result, for the comment        */
+    const fm_ex *ex;    /* expressions planned as one function           */
+    int nex;
+    const int *map;     /* NULL, or the plan's out_map                   */
+    int crb;            /* M's loop over S . F follows the chunks        */
+} kspec;
+
+// the crb form's S and F as 12 * ndof expressions, DOF by DOF from the tip
+// (S_j, F_j), so that values die soon; map[] stores S component-major for
+// the loop, F after it: the layout put_crb_loop reads
+static void crb_exprs(const fm_dyn *d, fm_ex *ex, int *map)
 {
-    // M with a structured form: the chunks compute S and F into w, after
-    // the chunks' own slots, and a loop forms the products
-    int crb = k == FM_MASS && d->crb_S && d->ndof > 0 && !expanded;
-    int nex = crb ? 12 * d->ndof : d->nout[k], n = d->ndof;
-    fm_ex *ex = d->out[k];
-    int *map = NULL;
-    if (crb) {
-        // computed DOF by DOF from the tip (S_j, F_j), so that values
-        // die soon, but stored S component-major for the loop
-        ex = emit_xcalloc(nex, sizeof *ex);
-        map = emit_xcalloc(nex, sizeof *map);
-        for (int j = n - 1, o = 0; j >= 0; j--) {
-            for (int c = 0; c < 6; c++, o++) {
-                ex[o] = d->crb_S[6 * j + c];
-                map[o] = c * n + j;
-            }
-            for (int c = 0; c < 6; c++, o++) {
-                ex[o] = d->crb_F[6 * j + c];
-                map[o] = 6 * n + 6 * j + c;
-            }
+    int n = d->ndof;
+    for (int j = n - 1, o = 0; j >= 0; j--) {
+        for (int c = 0; c < 6; c++, o++) {
+            ex[o] = d->crb_S[6 * j + c];
+            map[o] = c * n + j;
+        }
+        for (int c = 0; c < 6; c++, o++) {
+            ex[o] = d->crb_F[6 * j + c];
+            map[o] = 6 * n + 6 * j + c;
         }
     }
-    plan *p = emit_plan_build(d->pool, ex, nex, max_stmts,
-                              fm_quantity_name[k], err);
-    if (crb)
-        free(ex);
-    if (!p) {
-        free(map);
+}
+
+// one kernel as C: chunks, then the public function
+static int put_kernel(FILE *f, const fm_dyn *d, const kspec *ks,
+                      const char *prefix, int max_stmts, fn_stats *st,
+                      fm_error *err)
+{
+    // with the crb loop the chunks compute S and F into w, after the
+    // chunks' own slots, and the loop forms the products
+    int crb = ks->crb;
+    plan *p = emit_plan_build(d->pool, ks->ex, ks->nex, max_stmts, ks->name,
+                              err);
+    if (!p)
         return FM_FAIL;
-    }
-    if (crb) {
+    p->out_map = ks->map;
+    if (crb)
         p->out_w = p->nwork;
-        p->out_map = map;
-    }
     char name[FM_NAME_MAX + 48];
-    snprintf(name, sizeof name, "%s_%s", prefix, fm_quantity_name[k]);
+    snprintf(name, sizeof name, "%s_%s", prefix, ks->name);
     // bodies first: the op counts go into the comment above them
     membuf *body = emit_xcalloc(p->nchunk ? p->nchunk : 1, sizeof *body);
     unsigned *used = emit_xcalloc(p->nchunk ? p->nchunk : 1, sizeof *used);
@@ -230,7 +235,6 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
         free(body);
         free(used);
         emit_plan_free(p);
-        free(map);
         return FM_FAIL;
     }
     membuf loop = {0};
@@ -240,16 +244,15 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
     }
     st->nstmt = p->ns;
     st->nchunk = p->nchunk;
-    st->nwork = crb ? p->out_w + nex : p->nwork;
+    st->nwork = crb ? p->out_w + 12 * d->ndof : p->nwork;
     st->ops = p->ops;
 
-    fprintf(f, "\n//---- %s ----\n\n", fm_quantity_name[k]);
+    fprintf(f, "\n//---- %s ----\n\n", ks->name);
     if (p->nchunk > 1) {
         for (int c = 0; c < p->nchunk; c++) {
             char cname[sizeof name + 16];
             snprintf(cname, sizeof cname, "%s_%d", name, c);
-            fprintf(f, "// %s, part %d of %d\n", fm_quantity_name[k], c + 1,
-                    p->nchunk);
+            fprintf(f, "// %s, part %d of %d\n", ks->name, c + 1, p->nchunk);
             put_signature(f, "FM_CHUNK void ", cname);
             fputs("{\n", f);
             put_unused(f, used[c]);
@@ -259,7 +262,7 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
     }
     fprintf(f, "/* %s: %s.\n * %d entries, %d statements in %d chunk%s; "
                "%ld add, %ld mul, %ld div, %ld trig, %ld other */\n",
-            fm_quantity_name[k], quantity_doc[k], d->nout[k], p->ns,
+            ks->name, ks->doc, ks->nentries, p->ns,
             p->nchunk, p->nchunk == 1 ? "" : "s", p->ops.add, p->ops.mul,
             p->ops.div, p->ops.trig, p->ops.other);
     put_signature(f, "void ", name);
@@ -283,8 +286,69 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
     free(body);
     free(used);
     emit_plan_free(p);
-    free(map);
     return FM_OK;
+}
+
+// 1 if M is emitted as the crb loop (else entry by entry)
+static int use_crb(const fm_dyn *d, int expanded)
+{
+    return d->crb_S && d->ndof > 0 && !expanded;
+}
+
+// quantity k of d as C
+static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
+                        const char *prefix, int max_stmts, int expanded,
+                        fn_stats *st, fm_error *err)
+{
+    int crb = k == FM_MASS && use_crb(d, expanded);
+    kspec ks = {fm_quantity_name[k], quantity_doc[k], d->nout[k], d->out[k],
+                d->nout[k], NULL, crb};
+    fm_ex *ex = NULL;
+    int *map = NULL;
+    if (crb) {
+        ex = emit_xcalloc(12 * d->ndof, sizeof *ex);
+        map = emit_xcalloc(12 * d->ndof, sizeof *map);
+        crb_exprs(d, ex, map);
+        ks.ex = ex;
+        ks.nex = 12 * d->ndof;
+        ks.map = map;
+    }
+    int rc = put_kernel(f, d, &ks, prefix, max_stmts, st, err);
+    free(ex);
+    free(map);
+    return rc;
+}
+
+// M and h as one function, out = [M | h]: one plan over both, so that
+// what they share (sin/cos, rotations, positions) is computed once
+static int put_mass_h(FILE *f, const fm_dyn *d, const char *prefix,
+                      int max_stmts, int expanded, fn_stats *st,
+                      fm_error *err)
+{
+    int n = d->ndof, crb = use_crb(d, expanded);
+    int nm = crb ? 12 * n : d->nout[FM_MASS], nh = d->nout[FM_H];
+    fm_ex *ex = emit_xcalloc(nm + nh, sizeof *ex);
+    int *map = emit_xcalloc(nm + nh, sizeof *map);
+    // M's expressions first (S and F into w as for M, or M's entries into
+    // out), then h into out after M: measured faster under gcc than h
+    // first (4.0 against 4.4 us on chain40)
+    if (crb) {
+        crb_exprs(d, ex, map);
+    } else {
+        memcpy(ex, d->out[FM_MASS], nm * sizeof *ex);
+        for (int i = 0; i < nm; i++)
+            map[i] = ~i;
+    }
+    memcpy(ex + nm, d->out[FM_H], nh * sizeof *ex);
+    for (int i = 0; i < nh; i++)
+        map[nm + i] = ~(d->nout[FM_MASS] + i);
+    kspec ks = {"mass_h", "M(q) then h(q,qd) in one call: out = [M "
+                "(ndof x ndof, row-major) | h (ndof)]",
+                d->nout[FM_MASS] + nh, ex, nm + nh, map, crb};
+    int rc = put_kernel(f, d, &ks, prefix, max_stmts, st, err);
+    free(ex);
+    free(map);
+    return rc;
 }
 
 //---- file header ----
@@ -308,7 +372,7 @@ static const char *param_kind_name(enum fm_param_kind k)
 // the comment that opens both files: model, DOFs, parameters, op counts
 static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
                        const char *prefix, const char *file,
-                       const fn_stats *st, int nwork)
+                       const fn_stats *st, const fn_stats *fused, int nwork)
 {
     fprintf(f, "/* %s: dynamics of the robot model \"%s\", kernels %s_*\n",
             file, t ? t->name : prefix, prefix);
@@ -358,6 +422,10 @@ static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
                 fm_quantity_name[k], d->nout[k], st[k].nstmt, st[k].nchunk,
                 st[k].ops.add, st[k].ops.mul, st[k].ops.div, st[k].ops.trig,
                 st[k].ops.other);
+    fprintf(f, " * %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n", "mass_h",
+            d->nout[FM_MASS] + d->nout[FM_H], fused->nstmt, fused->nchunk,
+            fused->ops.add, fused->ops.mul, fused->ops.div, fused->ops.trig,
+            fused->ops.other);
     fputs(" */", f);
 }
 
@@ -458,7 +526,18 @@ static int emit_model(const fm_topo *t, const fm_dyn *d, const char *prefix,
             free(mb_close(&body));
             return FM_FAIL;
         }
+    fn_stats fused;
+    memset(&fused, 0, sizeof fused);
+    if (put_mass_h(bf, d, prefix, max_stmts, expanded, &fused, err)) {
+        free(mb_close(&body));
+        return FM_FAIL;
+    }
     mb_close(&body);
+    out->ops_mass_h = fused.ops;
+    out->nstmt_mass_h = fused.nstmt;
+    out->nchunk_mass_h = fused.nchunk;
+    if (fused.nwork > out->nwork)
+        out->nwork = fused.nwork;
     for (int k = 0; k < FM_NQUANT; k++) {
         out->nout[k] = d->nout[k];
         out->ops[k] = st[k].ops;
@@ -477,6 +556,8 @@ static int emit_model(const fm_topo *t, const fm_dyn *d, const char *prefix,
     for (int k = 0; k < FM_NQUANT; k++)
         fprintf(f, "#define %s_NOUT_%s %d\n", prefix, fm_quantity_name[k],
                 d->nout[k]);
+    fprintf(f, "#define %s_NOUT_mass_h %d\n", prefix,
+            d->nout[FM_MASS] + d->nout[FM_H]);
     for (int i = 0; t && i < t->nparam; i++)
         fprintf(f, "#define %s_P_%s %d\n", prefix, t->param[i].name, i);
     mb_close(&defs);
@@ -485,6 +566,10 @@ static int emit_model(const fm_topo *t, const fm_dyn *d, const char *prefix,
         fprintf(f, "/* %s */\nvoid %s_%s(const double *q, const double *qd, "
                    "const double *p,\n    double *out, double *w);\n",
                 quantity_doc[k], prefix, fm_quantity_name[k]);
+    fprintf(f, "/* M then h in one call, out = [M | h]: what they share is "
+               "computed once */\nvoid %s_mass_h(const double *q, const "
+               "double *qd, const double *p,\n    double *out, double *w);\n",
+            prefix);
     mb_close(&decls);
     char cname[FM_NAME_MAX + 16], hname[FM_NAME_MAX + 16], guard[FM_NAME_MAX + 16];
     snprintf(cname, sizeof cname, "%s.c", prefix);
@@ -493,9 +578,9 @@ static int emit_model(const fm_topo *t, const fm_dyn *d, const char *prefix,
     for (char *g = guard; *g; g++)
         if (*g >= 'a' && *g <= 'z')
             *g -= 32;
-    put_header(mb_open(&hc), t, d, prefix, cname, st, out->nwork);
+    put_header(mb_open(&hc), t, d, prefix, cname, st, &fused, out->nwork);
     mb_close(&hc);
-    put_header(mb_open(&hh), t, d, prefix, hname, st, out->nwork);
+    put_header(mb_open(&hh), t, d, prefix, hname, st, &fused, out->nwork);
     mb_close(&hh);
 
     const char *const ckv[][2] = {

@@ -31,7 +31,10 @@ typedef struct plan {
     int nchunk, nwork;
     int max_stmts;            /* chunk c holds statements from c*max_stmts */
     int out_w;                /* output i goes to w[out_w + i]; -1: out[i] */
-    const int *out_map;       /* with out_w: to w[out_w + out_map[i]]     */
+    const int *out_map;       /* NULL, or output i goes to out[~out_map[i]]
+                                 where that is < 0, else to w[out_w +
+                                 out_map[i]] (out[out_map[i]] without
+                                 out_w)                                 */
     /* printing state */
     int cur;                  /* chunk being printed                     */
     int32_t *local;           /* node -> chunk where it is a named local */

@@ -74,14 +74,20 @@ typedef struct fm_ops {
     long other;
 } fm_ops;
 
-/* one compiled variant of a model (flexible or rigid) */
+/* one compiled variant of a model (flexible or rigid).  mass_h is
+ * PREFIX_mass_h: M and h in one call, out = [M (ndof*ndof) | h (ndof)],
+ * the same values as fn[FM_MASS] and fn[FM_H] for less work, because the
+ * kinematics and the sin/cos they share are computed once (what a
+ * simulator wants at every step) */
 typedef struct fm_kernels {
     int ndof;
     int nbody; /* bodies with mass: rows of FM_COM */
-    int nwork; /* doubles of work array that any kernel needs */
+    int nwork; /* doubles of work array that any kernel needs, mass_h too */
     int nout[FM_NQUANT];
     fm_kernel fn[FM_NQUANT];
     fm_ops ops[FM_NQUANT];
+    fm_kernel mass_h;
+    fm_ops mass_h_ops;
 } fm_kernels;
 
 /*---- model ----*/

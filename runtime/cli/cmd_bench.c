@@ -17,7 +17,8 @@ static void help(void)
     printf(
 "usage: flexmill bench MODEL.yaml|ROBOT.urdf [options]\n"
 "\n"
-"Time the generated M(q) and h(q,qd), alone and together, at %d random\n"
+"Time the generated M(q) and h(q,qd), alone, as two calls and fused into\n"
+"one call (PREFIX_mass_h, which computes what they share once), at %d random\n"
 "states (revolute actuated DOFs in [-pi, pi), unactuated deflections in\n"
 "[-0.01, 0.01), velocities in [-1, 1)), after a warm-up; report the\n"
 "median and the minimum over repeats in ns per evaluation (the minimum\n"
@@ -53,11 +54,12 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-// one pass of n evaluations of M (which & 1) and h (which & 2), seconds
+// one pass of n evaluations of M (which & 1), h (which & 2) and the
+// fused M and h (which & 4), seconds
 static double run_once(const bench *b, int which)
 {
     int nd = b->k->ndof;
-    fm_kernel fm = b->k->fn[FM_MASS], fh = b->k->fn[FM_H];
+    fm_kernel fm = b->k->fn[FM_MASS], fh = b->k->fn[FM_H], fmh = b->k->mass_h;
     double t0 = fm_now();
     for (int i = 0; i < b->n; i++) {
         int s = i % NSTATE;
@@ -66,6 +68,8 @@ static double run_once(const bench *b, int which)
             fm(q, qd, b->p, b->out, b->w);
         if (which & 2)
             fh(q, qd, b->p, b->out, b->w);
+        if (which & 4)
+            fmh(q, qd, b->p, b->out, b->w);
     }
     return fm_now() - t0;
 }
@@ -171,7 +175,8 @@ static int parse_args(int argc, char **argv, bench_args *a)
     return 0;
 }
 
-// load with one backend, time M, h and M+h, print one row
+// load with one backend, time M, h, M+h as two calls and fused, print
+// one row
 static int bench_backend(const fm_topo *t, const bench_args *a, int be,
                          int *header_done)
 {
@@ -184,7 +189,8 @@ static int bench_backend(const fm_topo *t, const bench_args *a, int be,
     const fm_kernels *k = a->rigid ? &m->rigid : &m->flex;
     int n = k->ndof, v = a->rigid;
     if (!*header_done) {
-        const fm_ops *om = &k->ops[FM_MASS], *oh = &k->ops[FM_H];
+        const fm_ops *om = &k->ops[FM_MASS], *oh = &k->ops[FM_H],
+                     *of = &k->mass_h_ops;
         printf("%s (%s): %d DOF, %d actuated; %d random states, %d evaluations"
                " x %d repeats\n", m->name,
                a->rigid ? "rigid" : "flexible", n, m->nact, NSTATE, a->n,
@@ -196,27 +202,33 @@ static int bench_backend(const fm_topo *t, const bench_args *a, int be,
                ops_total(om), om->add, om->mul, om->div, om->trig,
                ops_total(oh), oh->add, oh->mul, oh->div, oh->trig,
                ops_total(om) + ops_total(oh));
-        printf("%-8s %-22s %17s %17s %17s\n", "backend", "compile [s]",
-               "M [ns] med/min", "h [ns] med/min", "M+h [ns] med/min");
+        printf("ops M+h fused: %ld (add %ld, mul %ld, div %ld, trig %ld)\n",
+               ops_total(of), of->add, of->mul, of->div, of->trig);
+        printf("%-8s %-22s %17s %17s %17s %17s\n", "backend", "compile [s]",
+               "M [ns] med/min", "h [ns] med/min", "M+h [ns] med/min",
+               "M+h fused med/min");
+        printf("(M+h: two calls, M then h; M+h fused: one call of "
+               "mass_h)\n");
         *header_done = 1;
     }
     double *q = calloc((size_t)NSTATE * n + 1, sizeof *q);
     double *qd = calloc((size_t)NSTATE * n + 1, sizeof *qd);
-    double *out = calloc((size_t)n * n + 1, sizeof *out);
+    double *out = calloc((size_t)n * n + n + 1, sizeof *out);
     double *w = calloc(k->nwork + 1, sizeof *w);
     int rc = FM_FAIL;
     if (!q || !qd || !out || !w)
         goto done;
     random_states(m, a->rigid, q, qd);
     bench b = {k, q, qd, m->param_default, out, w, a->n, a->repeats};
-    double med[3], min[3];
-    for (int w = 0; w < 3; w++)
-        time_ns(&b, w + 1, &med[w], &min[w]);
+    static const int which[4] = {1, 2, 3, 4};
+    double med[4], min[4];
+    for (int w = 0; w < 4; w++)
+        time_ns(&b, which[w], &med[w], &min[w]);
     char comp[64];
     snprintf(comp, sizeof comp, "%.3f%s", st.compile_s[v],
              be ? (st.cc_built[v] ? " (compiled)" : " (cached)") : "");
     printf("%-8s %-22s", be ? "cc" : "tcc", comp);
-    for (int w = 0; w < 3; w++)
+    for (int w = 0; w < 4; w++)
         printf(" %8.0f/%-8.0f", med[w], min[w]);
     printf("\n");
     fflush(stdout);

@@ -145,6 +145,16 @@ static int build_variant(fm_model *m, const fm_topo *t, int rigid,
         rc = fm_compile_tcc(src, code.prefix, k->fn, &m->code[rigid], err);
     if (rc)
         goto done;
+    char fused[FM_NAME_MAX + 32];
+    snprintf(fused, sizeof fused, "%s_mass_h", code.prefix);
+    if (!(k->mass_h = fm_compiled_kernel(opts->backend, m->code[rigid],
+                                         fused))) {
+        fm_error_set(err, FM_FAIL, "generated code has no function %s",
+                     fused);
+        rc = FM_FAIL;
+        goto done;
+    }
+    k->mass_h_ops = code.ops_mass_h;
     k->ndof = code.ndof;
     k->nbody = code.nbody;
     k->nwork = code.nwork;

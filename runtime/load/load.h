@@ -41,6 +41,12 @@ int fm_compile_cc(const char *src, const char *prefix, const char *cache_dir,
                   int verbose, fm_kernel fn[FM_NQUANT], void **code,
                   int *built, char *path, size_t path_size, fm_error *err);
 
+/* the function `name` in code that fm_compile_tcc or fm_compile_cc
+ * returned (for kernels beyond fm_quantity, PREFIX_mass_h); NULL if absent */
+fm_kernel fm_compiled_kernel(enum fm_backend b, void *code, const char *name);
+fm_kernel fm_tcc_kernel(void *code, const char *name);
+fm_kernel fm_cc_kernel(void *code, const char *name);
+
 /* release one backend's code (non-NULL) */
 void fm_tcc_free(void *code);
 

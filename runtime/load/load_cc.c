@@ -308,6 +308,22 @@ int fm_compile_cc(const char *src, const char *prefix, const char *cache_dir,
     return open_so(so_path, prefix, fn, code, err);
 }
 
+// a function of the dlopen'ed object by name, or NULL
+fm_kernel fm_cc_kernel(void *code, const char *name)
+{
+    void *p = dlsym(code, name);
+    fm_kernel fn = NULL;
+    if (p)
+        memcpy(&fn, &p, sizeof p);
+    return fn;
+}
+
+fm_kernel fm_compiled_kernel(enum fm_backend b, void *code, const char *name)
+{
+    return b == FM_BACKEND_TCC ? fm_tcc_kernel(code, name)
+                               : fm_cc_kernel(code, name);
+}
+
 void fm_compiled_free(enum fm_backend b, void *code)
 {
     if (!code)

@@ -127,6 +127,16 @@ int fm_compile_tcc(const char *src, const char *prefix, fm_kernel fn[FM_NQUANT],
     return FM_OK;
 }
 
+// a function of compiled code by name, or NULL
+fm_kernel fm_tcc_kernel(void *code, const char *name)
+{
+    void *p = tcc_get_symbol(code, name);
+    fm_kernel fn = NULL;
+    if (p)
+        memcpy(&fn, &p, sizeof p);
+    return fn;
+}
+
 void fm_tcc_free(void *code)
 {
     tcc_delete(code);

@@ -117,7 +117,8 @@ check "nothing printed before a usage error" 0 "$(wc -c < "$T/o")"
 #---- bench ----
 "$F" bench "$TM" --n 50 --repeats 3 --backend tcc > "$T/b.txt"; check "bench" 0 $?
 has "bench table" "M+h [ns] med/min" "$T/b.txt"
-grep -qE "^tcc +[0-9.]+( +[0-9]+/[0-9]+ *){3}$" "$T/b.txt"; check "bench row" 0 $?
+has "bench fused" "M+h fused med/min" "$T/b.txt"
+grep -qE "^tcc +[0-9.]+( +[0-9]+/[0-9]+ *){4}$" "$T/b.txt"; check "bench row" 0 $?
 "$F" bench "$TM" --n 0 2> /dev/null; check "bench --n 0" 2 $?
 "$F" bench "$TM" --backend xyz 2> /dev/null; check "bench backend" 2 $?
 
