@@ -335,11 +335,13 @@ static int put_mass_h(FILE *f, const fm_dyn *d, const char *prefix,
     if (crb) {
         crb_exprs(d, ex, map);
     } else {
-        memcpy(ex, d->out[FM_MASS], nm * sizeof *ex);
+        if (nm) // a model without DOF has no arrays: memcpy(NULL) is UB
+            memcpy(ex, d->out[FM_MASS], nm * sizeof *ex);
         for (int i = 0; i < nm; i++)
             map[i] = ~i;
     }
-    memcpy(ex + nm, d->out[FM_H], nh * sizeof *ex);
+    if (nh)
+        memcpy(ex + nm, d->out[FM_H], nh * sizeof *ex);
     for (int i = 0; i < nh; i++)
         map[nm + i] = ~(d->nout[FM_MASS] + i);
     kspec ks = {"mass_h", "M(q) then h(q,qd) in one call: out = [M "
