@@ -122,12 +122,6 @@ static void test_exponents(void **state)
 // flops of M and h of one model's flexible and rigid variants
 static void count_model(const char *rel)
 {
-    FILE *f = fopen(fm_test_src(rel), "r");
-    if (!f) {
-        printf("%s not there: not counted\n", rel);
-        return;
-    }
-    fclose(f);
     fm_topo t, rig;
     fm_dyn d;
     fm_error err = {0};
@@ -151,7 +145,7 @@ static void count_model(const char *rel)
     fm_topo_free(&t);
 }
 
-// the shipped robots, when their models exist
+// the shipped robots (a missing model is a failure, not a skip)
 static void test_shipped(void **state)
 {
     (void)state;

@@ -189,26 +189,17 @@ static int bench_backend(const fm_topo *t, const bench_args *a, int be,
     const fm_kernels *k = a->rigid ? &m->rigid : &m->flex;
     int n = k->ndof, v = a->rigid;
     if (!*header_done) {
-        const fm_ops *om = &k->ops[FM_MASS], *oh = &k->ops[FM_H],
-                     *of = &k->mass_h_ops;
         printf("%s (%s): %d DOF, %d actuated; %d random states, %d evaluations"
                " x %d repeats\n", m->name,
                a->rigid ? "rigid" : "flexible", n, m->nact, NSTATE, a->n,
                a->repeats);
         printf("generation: %.3f s (flexible) + %.3f s (rigid)\n",
                st.gen_s[0], st.gen_s[1]);
-        printf("ops M: %ld (add %ld, mul %ld, div %ld, trig %ld); "
-               "h: %ld (add %ld, mul %ld, div %ld, trig %ld); M+h: %ld\n",
-               ops_total(om), om->add, om->mul, om->div, om->trig,
-               ops_total(oh), oh->add, oh->mul, oh->div, oh->trig,
-               ops_total(om) + ops_total(oh));
-        printf("ops M+h fused: %ld (add %ld, mul %ld, div %ld, trig %ld)\n",
-               ops_total(of), of->add, of->mul, of->div, of->trig);
         printf("%-8s %-22s %17s %17s %17s %17s\n", "backend", "compile [s]",
                "M [ns] med/min", "h [ns] med/min", "M+h [ns] med/min",
                "M+h fused med/min");
         printf("(M+h: two calls, M then h; M+h fused: one call of "
-               "mass_h)\n");
+               "mass_h; ops under each row: what that build runs)\n");
         *header_done = 1;
     }
     double *q = calloc((size_t)NSTATE * n + 1, sizeof *q);
@@ -231,6 +222,13 @@ static int bench_backend(const fm_topo *t, const bench_args *a, int be,
     for (int w = 0; w < 4; w++)
         printf(" %8.0f/%-8.0f", med[w], min[w]);
     printf("\n");
+    // the two builds run different code (gcc: M as a loop; tcc: expanded)
+    const fm_ops *om = &k->ops[FM_MASS], *oh = &k->ops[FM_H],
+                 *of = &k->mass_h_ops;
+    printf("  ops: M %ld, h %ld, M+h %ld, fused %ld (add %ld, mul %ld, "
+           "div %ld, trig %ld)\n", ops_total(om), ops_total(oh),
+           ops_total(om) + ops_total(oh), ops_total(of), of->add, of->mul,
+           of->div, of->trig);
     fflush(stdout);
     rc = FM_OK;
 done:
