@@ -1,12 +1,14 @@
 cmake_minimum_required(VERSION 3.25)
 project(flexmill VERSION 0.1.0 LANGUAGES C)
 
-# The pipeline, one folder per stage:
-#   generator/  robot topology -> specialised C (library fmgen)
+# The pipeline, one folder per stage, one static library per folder:
+#   base/       errors, atomic outputs, JSON, strict YAML, SE(3) (fmbase)
+#   generator/  robot topology -> specialised C (fmgen)
 #   templates/  the skeleton of every generated file (embedded in fmgen)
 #   generated/  the committed output for the shipped models
-#   runtime/    loading, milling, later simulation and compensation
-#               (library fmrt) and the `flexmill` executable (runtime/cli)
+#   runtime/    load, mill, job, millrun, traj, ... (one library each,
+#               runtime/CMakeLists.txt) and the `flexmill` executable
+# Each library links only the layers below it.
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -43,6 +45,7 @@ set(TCC_LIB_DIR "${TCC_LIB_DIR}" CACHE PATH "libtcc1.a and tcc's include/")
 
 enable_testing()
 
+add_subdirectory(base)
 add_subdirectory(generator)
 add_subdirectory(runtime)
 add_subdirectory(tests)

@@ -1,8 +1,15 @@
 # Benchmarks: built with the project, run by hand or by scripts/bench.sh,
-# never as timed tests.
+# never as timed tests.  Each links only the stages it measures (bench_stock
+# links the milling library alone, which tests/cli/layering.sh checks).
+set(FM_BENCH_LIBS_bench_stock fmmill)
+set(FM_BENCH_LIBS_bench_mill fmmillrun)
 file(GLOB FM_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.c)
 foreach(src ${FM_BENCHES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE fmrt)
+  if(DEFINED FM_BENCH_LIBS_${name})
+    target_link_libraries(${name} PRIVATE ${FM_BENCH_LIBS_${name}})
+  else()
+    target_link_libraries(${name} PRIVATE fmstages)
+  endif()
 endforeach()

@@ -19,8 +19,8 @@
 #include <unistd.h>
 
 #include "flexmill.h"
-#include "load.h"
-#include "topo.h"
+#include "load/load.h"
+#include "generator/topo.h"
 
 enum { NSTATE = 16 };
 

@@ -10,8 +10,9 @@
 #include <string.h>
 #include <time.h>
 
-#include "job.h"
-#include "load.h"
+#include "job/job.h"
+#include "load/load.h"
+#include "millrun/millrun.h"
 
 // the force of every step, for the steady-state mean
 typedef struct trace {

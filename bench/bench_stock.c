@@ -18,7 +18,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "stock.h"
+#include "mill/stock.h"
 
 #define MM 1e-3
 

@@ -112,18 +112,18 @@
  *   p[66]	d_link6_x        = 450 (damping)
  *   p[67]	k_link6_y        = 450000 (stiffness)
  *   p[68]	d_link6_y        = 450 (damping)
- * bodies with mass: 15; work array: 726 doubles
+ * bodies with mass: 15; work array: 741 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
- * mass          1600   1217      7    5378    6820     0    78     0
- * h               40    642      4     783    1185     0    76     0
- * F_gravity       40    363      2     332     640     0    78     0
+ * mass          1600   1220      7    5396    6847     0    78     0
+ * h               40    650      4     799    1205     0    76     0
+ * F_gravity       40    366      2     338     650     0    78     0
  * F_spring        40     40      1      34     102     0     0     0
- * tcp_pose        12    322      2     265     501     0    80     0
- * J_tcp          240    715      4     511     929     0    80     0
- * Jdqd_tcp         6    575      3     641    1118     0    80     0
- * com             45    400      2     334     575     0    80     0
- * mass_h        1640   1782      9    6160    8005     0    78     0
+ * tcp_pose        12    324      2     271     507     0    80     0
+ * J_tcp          240    720      4     528     951     0    80     0
+ * Jdqd_tcp         6    577      3     653    1138     0    80     0
+ * com             45    403      3     340     581     0    80     0
+ * mass_h        1640   1793      9    6194    8052     0    78     0
  */
 #ifndef TX200_H
 #define TX200_H
@@ -132,7 +132,7 @@
  * array w tx200_NWORK; kernel NAME writes tx200_NOUT_NAME values */
 #define tx200_NDOF 40
 #define tx200_NBODY 15
-#define tx200_NWORK 726
+#define tx200_NWORK 741
 #define tx200_NPARAM 69
 #define tx200_NOUT_mass 1600
 #define tx200_NOUT_h 40

@@ -1,6 +1,6 @@
 # fmgen: the symbolic engine, the model readers and the emitter.
-# The templates are embedded at build time so that the generator needs no
-# file beside the executable.
+# Depends on the base layer only.  The templates are embedded at build time
+# so that the generator needs no file beside the executable.
 file(GLOB FMGEN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 file(GLOB FM_TEMPLATES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/templates/*.in)
 
@@ -13,11 +13,7 @@ add_custom_command(
   COMMENT "Embedding templates/")
 
 add_library(fmgen STATIC ${FMGEN_SOURCES} ${EMBED_C})
-target_include_directories(fmgen PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-                                        ${PROJECT_SOURCE_DIR}/runtime)
-target_link_libraries(fmgen PUBLIC PkgConfig::YAML LibXml2::LibXml2 m)
-# errors and atomic outputs (runtime/io, library fmio) are the layer below
-# every stage, the generator included
-target_link_libraries(fmgen PUBLIC fmio)
-# dyn_mass.c: principal axes of the constant inertias (dsyev_)
-target_link_libraries(fmgen PUBLIC ${LAPACK_LIBRARIES})
+# path-qualified includes: "generator/topo.h"
+target_include_directories(fmgen PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(fmgen PUBLIC fmbase
+                      PRIVATE LibXml2::LibXml2 ${LAPACK_LIBRARIES} m)

@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dyn_int.h"
+#include "generator/dyn_int.h"
 
 //---- topology checks ----
 

@@ -9,8 +9,8 @@
 #ifndef FM_DYN_H
 #define FM_DYN_H
 
-#include "expr.h"
-#include "topo.h"
+#include "generator/expr.h"
+#include "generator/topo.h"
 
 typedef struct fm_dyn {
     fm_expool *pool;            /* owned; all expressions below live here */

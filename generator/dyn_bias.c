@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dyn_int.h"
+#include "generator/dyn_int.h"
 
 //---- h in the DOF frames ----
 

@@ -27,7 +27,7 @@
 #ifndef FM_DYN_INT_H
 #define FM_DYN_INT_H
 
-#include "dyn.h"
+#include "generator/dyn.h"
 
 /* a symbolic frame: rotation (row-major) and origin, in reference coords */
 typedef struct dyn_frame {

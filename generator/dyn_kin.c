@@ -3,7 +3,7 @@
  */
 #include <string.h>
 
-#include "dyn_int.h"
+#include "generator/dyn_int.h"
 
 //---- frames ----
 

@@ -9,7 +9,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "dyn_int.h"
+#include "generator/dyn_int.h"
 
 //---- 3-vectors ----
 

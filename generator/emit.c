@@ -26,8 +26,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "emit.h"
-#include "emit_int.h"
+#include "generator/emit.h"
+#include "generator/emit_int.h"
 
 enum { PREC_TOP, PREC_ADD, PREC_MUL, PREC_RIGHT, PREC_ATOM };
 

@@ -19,7 +19,7 @@
 #ifndef FM_EMIT_H
 #define FM_EMIT_H
 
-#include "dyn.h"
+#include "generator/dyn.h"
 
 typedef struct fm_code {
     char prefix[FM_NAME_MAX + 8]; /* function prefix: model or model_rigid */

@@ -3,8 +3,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "emit.h"
-#include "emit_int.h"
+#include "base/ident.h"
+#include "generator/emit.h"
+#include "generator/emit_int.h"
 
 //---- functions ----
 

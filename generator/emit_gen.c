@@ -2,7 +2,7 @@
  * Apart from emit.c so that tests of the emitter need no formulation. */
 #include <string.h>
 
-#include "emit.h"
+#include "generator/emit.h"
 
 // topology -> formulation -> code, for the flexible or the rigid model
 static int generate(const fm_topo *t, int rigid, const fm_emit_opts *opts,

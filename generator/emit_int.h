@@ -4,7 +4,7 @@
 #define FM_EMIT_INT_H
 
 #include <stdio.h>
-#include "emit.h"
+#include "generator/emit.h"
 
 enum { USE_Q = 1, USE_QD = 2, USE_P = 4, USE_OUT = 8, USE_W = 16 };
 

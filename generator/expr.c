@@ -19,7 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "expr.h"
+#include "generator/expr.h"
 
 struct fm_expool {
     fm_exnode *node;

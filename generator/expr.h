@@ -12,7 +12,7 @@
 
 #include <stdint.h>
 #include <stdio.h>
-#include "flexmill.h"
+#include "base/base.h"
 
 typedef int32_t fm_ex;
 

@@ -4,8 +4,8 @@
 #ifndef FM_MODEL_INT_H
 #define FM_MODEL_INT_H
 
-#include "topo.h"
-#include "yamlin.h"
+#include "generator/topo.h"
+#include "base/yamlin.h"
 
 enum { YFLEX_NONE, YFLEX_TRIAXIAL, YFLEX_TORSIONAL };
 
@@ -26,6 +26,8 @@ typedef struct ybody {
 
     int flex;                   /* YFLEX_*                                  */
     double fk[3], fd[3];        /* triaxial: about z, x, y; torsional: [0]  */
+    double pivot;               /* triaxial: the springs turn about the
+                                   point pivot * axis of the joint frame    */
     yaml_node_t *flex_node;
 
     int has_mass;

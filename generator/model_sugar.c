@@ -9,7 +9,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "model_int.h"
+#include "base/ident.h"
+#include "generator/model_int.h"
 
 //---- geometry ----
 
@@ -226,13 +227,19 @@ int fm_mr_expand(mreader *r, ybody *b, int parent)
     }
 
     // joint flexibility after the gearbox (paper eq. 10: z, then x, then y
-    // of the joint frame)
+    // of the joint frame), turning about the pivot: the z frame sits there,
+    // and what the springs carry is moved back by -piv below (piv is on
+    // the joint axis, so the joint's own rotation leaves it in place)
+    double piv[3] = {0, 0, 0};
     if (b->flex == YFLEX_TRIAXIAL) {
         static const char *const sfx[3] = {"_z", "_x", "_y"};
         static const int ax[3] = {2, 0, 1};
         for (int a = 0; a < 3; a++)
-            if (add_flex_frame(r, b, sfx[a], ex[ax[a]], FM_FLEX_JOINT, zero,
-                               b->fk[a], b->fd[a], b->flex_node))
+            piv[a] = snap0(b->pivot * b->axis[a]);
+        for (int a = 0; a < 3; a++)
+            if (add_flex_frame(r, b, sfx[a], ex[ax[a]], FM_FLEX_JOINT,
+                               a == 0 ? piv : zero, b->fk[a], b->fd[a],
+                               b->flex_node))
                 return -1;
     } else if (b->flex == YFLEX_TORSIONAL) {
         if (add_flex_frame(r, b, "_t", b->axis, FM_FLEX_JOINT, zero,
@@ -240,14 +247,18 @@ int fm_mr_expand(mreader *r, ybody *b, int parent)
             return -1;
     }
 
-    memset(b->tip_off, 0, sizeof b->tip_off);
+    // the last flexible frame sits at the pivot of the body frame
+    memcpy(b->tip_off, piv, sizeof b->tip_off);
     if (!b->has_mass) {
         b->tip = r->t->nbody - 1;
         return 0;
     }
     if (b->nseg == 0) {
+        double c[3];
+        for (int a = 0; a < 3; a++)
+            c[a] = b->com[a] - piv[a];
         put_inertial(&r->t->body[r->t->nbody - 1], b->mass, b->mass_param,
-                     b->com, b->inertia);
+                     c, b->inertia);
         b->tip = r->t->nbody - 1;
         return 0;
     }
@@ -260,14 +271,21 @@ int fm_mr_expand(mreader *r, ybody *b, int parent)
     if (fm_segment_split(b->mass, b->com, b->inertia, n, b->seg_axis,
                          b->seg_len, comj, Ij, &why))
         return fm_yerr(&r->doc, b->seg_node, r->err, "%s", why);
-    double step[3] = {0, 0, 0};
+    // segment 0 hangs from the pivot; the first bending frame is placed
+    // from there, the others one step apart
+    double step[3] = {0, 0, 0}, first[3], c0[3];
     step[b->seg_axis] = b->seg_len / n;
-    put_inertial(&r->t->body[r->t->nbody - 1], b->mass / n, -1, comj[0], Ij);
+    for (int a = 0; a < 3; a++) {
+        first[a] = step[a] - piv[a];
+        c0[a] = comj[0][a] - piv[a];
+    }
+    put_inertial(&r->t->body[r->t->nbody - 1], b->mass / n, -1, c0, Ij);
     for (int j = 1; j < n; j++) {
         char su[16], sv[16];
         snprintf(su, sizeof su, "_b%d%c", j, "xyz"[u]);
         snprintf(sv, sizeof sv, "_b%d%c", j, "xyz"[v]);
-        if (add_flex_frame(r, b, su, ex[u], FM_FLEX_LINK, step, b->seg_k,
+        if (add_flex_frame(r, b, su, ex[u], FM_FLEX_LINK,
+                           j == 1 ? first : step, b->seg_k,
                            b->seg_d, b->seg_node) ||
             add_flex_frame(r, b, sv, ex[v], FM_FLEX_LINK, zero, b->seg_k,
                            b->seg_d, b->seg_node))
@@ -278,6 +296,7 @@ int fm_mr_expand(mreader *r, ybody *b, int parent)
         put_inertial(&r->t->body[r->t->nbody - 1], b->mass / n, -1, c, Ij);
     }
     b->tip = r->t->nbody - 1;
+    memset(b->tip_off, 0, sizeof b->tip_off);
     b->tip_off[b->seg_axis] = (n - 1) * b->seg_len / n;
     return 0;
 }

@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "model_int.h"
+#include "generator/model_int.h"
 
 //---- growing the topology ----
 
@@ -162,6 +162,12 @@ static int read_joint(mreader *r, yaml_node_t *n, ybody *b)
     if (!tn || fm_yenum(&r->doc, tn, types, &type, r->err))
         return -1;
     b->jtype = jt[type];
+    // a pivot is where a joint's tilting springs turn, not a joint property
+    yaml_node_t *pv = fm_ymap_get(&r->doc, n, "pivot");
+    if (pv)
+        return fm_yerr(&r->doc, pv, r->err, "'pivot' places the tilting "
+                       "springs of a tri-axial flexible joint: write it as "
+                       "flex: {triaxial: {..., pivot: P}}");
     if (fm_ymap_check(&r->doc, n, b->jtype == FM_JOINT_FIXED ? fixed_keys
                                                               : moving_keys,
                       r->err))
@@ -209,7 +215,7 @@ static int read_flex(mreader *r, yaml_node_t *n, ybody *b)
 {
     static const char *const keys[] = {"triaxial", "torsional", NULL};
     static const char *const tri_keys[] = {"kz", "kx", "ky", "dz", "dx",
-                                           "dy", NULL};
+                                           "dy", "pivot", NULL};
     static const char *const tor_keys[] = {"k", "d", NULL};
     b->flex_node = n;
     if (fm_ymap_check(&r->doc, n, keys, r->err))
@@ -225,12 +231,23 @@ static int read_flex(mreader *r, yaml_node_t *n, ybody *b)
         b->flex = YFLEX_TRIAXIAL;
         if (fm_ymap_check(&r->doc, tri, tri_keys, r->err))
             return -1;
+        // the pivot: signed distance along the joint axis from the joint
+        // frame's origin (default 0, the origin itself)
         return need_kd(r, tri, "kz", "dz", &b->fk[0], &b->fd[0]) ||
                need_kd(r, tri, "kx", "dx", &b->fk[1], &b->fd[1]) ||
-               need_kd(r, tri, "ky", "dy", &b->fk[2], &b->fd[2]) ? -1 : 0;
+               need_kd(r, tri, "ky", "dy", &b->fk[2], &b->fd[2]) ||
+               opt_num(r, tri, "pivot", -INFINITY, INFINITY, &b->pivot)
+                   ? -1 : 0;
     }
     yaml_node_t *tor = fm_ymap_get(&r->doc, n, "torsional");
     b->flex = YFLEX_TORSIONAL;
+    // a rotation about the axis is the same about any point on it
+    yaml_node_t *pv = fm_yis_map(tor) ? fm_ymap_get(&r->doc, tor, "pivot")
+                                      : NULL;
+    if (pv)
+        return fm_yerr(&r->doc, pv, r->err, "a torsional spring turns about "
+                       "the joint axis, which a pivot along that axis does "
+                       "not move; 'pivot' belongs to 'triaxial'");
     if (fm_ymap_check(&r->doc, tor, tor_keys, r->err))
         return -1;
     return need_kd(r, tor, "k", "d", &b->fk[0], &b->fd[0]);

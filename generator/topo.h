@@ -9,7 +9,7 @@
 #ifndef FM_TOPO_H
 #define FM_TOPO_H
 
-#include "flexmill.h"
+#include "base/base.h"
 
 enum fm_joint { FM_JOINT_FIXED, FM_JOINT_REVOLUTE, FM_JOINT_PRISMATIC };
 
@@ -94,9 +94,5 @@ int fm_topo_read_yaml(const char *path, fm_topo *t, fm_error *err);
 int fm_urdf_import(const char *urdf_path, const char *overlay_path,
                    const char *tcp_link, const char *yaml_out_path,
                    fm_error *err);
-
-/* 1 if s is a valid C identifier and not a reserved word of C or of the
- * generated code */
-int fm_ident_ok(const char *s);
 
 #endif

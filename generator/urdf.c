@@ -16,8 +16,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "model_int.h"
-#include "out.h"
+#include "base/ident.h"
+#include "base/out.h"
+#include "generator/model_int.h"
 
 typedef struct ulink {
     char name[FM_NAME_MAX];   /* sanitised */

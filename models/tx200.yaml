@@ -45,8 +45,10 @@ bodies:
   - name: link4                  # forearm roll: cylinder r 0.12, h 0.3 behind the wrist
     parent: link3
     joint: {type: revolute, origin: {mdh: [-pi/2, 0, 0.8, 0]}, armature: 4}
+    # the forearm tilts in the elbow bearing, not at the wrist: the tilting
+    # springs pivot at -d_4 along z4 (docs/models.md)
     flex: {triaxial: {kz: 4.0e5, kx: 1.2e6, ky: 1.2e6,
-                      dz: 4.0e2, dx: 1.2e3, dy: 1.2e3}}
+                      dz: 4.0e2, dx: 1.2e3, dy: 1.2e3, pivot: -0.8}}
     mass: 80
     com: [0, 0, -0.15]
     inertia: {xx: 80*(3*0.12*0.12 + 0.3*0.3)/12, yy: 80*(3*0.12*0.12 + 0.3*0.3)/12,

@@ -1,30 +1,26 @@
-# fmrt: everything after generation.  One folder per stage:
-#   io/    errors, atomic output files, JSON (library fmio)
-#   load/  compile generated code (libtcc, or the system compiler) -> fm_model
-#   mill/  dexel workpiece, cutting forces, machined-surface error
-#   cli/   the `flexmill` executable and its subcommands
-# io/ is the base layer (errors, atomic files, JSON): library fmio, used by
-# the generator as well
-file(GLOB FMIO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.c)
-add_library(fmio STATIC ${FMIO_SOURCES})
-target_include_directories(fmio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-                                       ${CMAKE_CURRENT_SOURCE_DIR}/io)
-target_link_libraries(fmio PUBLIC m)
-
-file(GLOB FMRT_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/load/*.c
-     ${CMAKE_CURRENT_SOURCE_DIR}/mill/*.c)
-add_library(fmrt STATIC ${FMRT_SOURCES})
-target_include_directories(fmrt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-    ${CMAKE_CURRENT_SOURCE_DIR}/io ${CMAKE_CURRENT_SOURCE_DIR}/load
-    ${CMAKE_CURRENT_SOURCE_DIR}/mill ${TCC_INCLUDE_DIR})
-target_compile_definitions(fmrt PRIVATE FM_TCC_LIB_DIR="${TCC_LIB_DIR}"
-                                        FM_SYSTEM_CC="${CMAKE_C_COMPILER}")
-target_link_libraries(fmrt PUBLIC fmgen ${TCC_LIBRARY} ${LAPACK_LIBRARIES} dl m)
+# The runtime: one static library per stage folder, in pipeline order.
+# Each stage includes only what is below it, with path-qualified includes
+# relative to runtime/ ("mill/stock.h") or to the top ("base/out.h",
+# "generator/topo.h"); tests/layering.sh checks the order.
+#   load/     generated C -> compiled kernels, fm_model, fm_data  (fmload)
+#   mill/     dexel workpiece, cutting forces; knows no robot     (fmmill)
+#   job/      milling jobs, tool paths, G-code                    (fmjob)
+#   millrun/  a job milled by an ideally stiff machine            (fmmillrun)
+#   traj/     Hermite nodes on SO(3)/R^3                          (fmtraj)
+#   cli/      the `flexmill` executable: front-ends of every stage
+foreach(stage load mill job millrun traj ctrl sim comp)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
+    add_subdirectory(${stage})
+    list(APPEND FM_STAGE_LIBS fm${stage})
+  endif()
+endforeach()
+# every stage at once, for the executable, the tests and the benchmarks
+add_library(fmstages INTERFACE)
+target_link_libraries(fmstages INTERFACE ${FM_STAGE_LIBS})
 
 file(GLOB FM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.c)
 add_executable(flexmill ${FM_CLI_SOURCES})
-target_include_directories(flexmill PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(flexmill PRIVATE fmrt)
+target_include_directories(flexmill PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(flexmill PRIVATE fmstages)
 # build/flexmill, where the README and scripts expect it
 set_target_properties(flexmill PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

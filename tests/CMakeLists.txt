@@ -4,7 +4,7 @@ pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 file(GLOB FM_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.c)
 add_library(fmtestsupport STATIC ${FM_TEST_SUPPORT})
 target_include_directories(fmtestsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(fmtestsupport PUBLIC fmrt PkgConfig::CMOCKA)
+target_link_libraries(fmtestsupport PUBLIC fmstages PkgConfig::CMOCKA)
 # tests that drive libtcc directly need its run-time directory
 target_compile_definitions(fmtestsupport PUBLIC FM_TCC_LIB_DIR="${TCC_LIB_DIR}")
 

@@ -20,7 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mill.h"
+#include "mill/mill.h"
 
 //---- the closed forms ----
 

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dyn.h"
+#include "generator/dyn.h"
 #include "oracle.h"
 #include "topo_build.h"
 

@@ -9,7 +9,7 @@
 
 #include <libtcc.h>
 
-#include "emit.h"
+#include "generator/emit.h"
 
 #define NDOF 3
 #define NPARAM 2

@@ -10,10 +10,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "emit.h"
+#include "generator/emit.h"
 #include "fmtest.h"
-#include "load.h"
-#include "topo.h"
+#include "load/load.h"
+#include "generator/topo.h"
 
 enum { NSTATE = 6 };
 

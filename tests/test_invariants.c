@@ -18,8 +18,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "load.h"
-#include "topo.h"
+#include "load/load.h"
+#include "generator/topo.h"
 #include "topo_build.h"
 
 // LAPACK Cholesky factorisation

@@ -6,7 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "job.h"
+#include "job/job.h"
 
 //---- helpers ----
 

@@ -2,6 +2,7 @@
  * report broken code without crashing, and the system compiler's cache is
  * reused */
 #define _GNU_SOURCE // nftw
+#include "base/clock.h"
 #include "fmtest.h"
 
 #include <ftw.h>
@@ -14,9 +15,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "emit.h"
-#include "load.h"
-#include "topo.h"
+#include "generator/emit.h"
+#include "generator/topo.h"
+#include "load/load.h"
 #include "topo_build.h"
 
 // one cache directory for the whole run: every cc compile costs seconds

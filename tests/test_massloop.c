@@ -12,8 +12,8 @@
 
 #include <libtcc.h>
 
-#include "dyn.h"
-#include "emit.h"
+#include "generator/dyn.h"
+#include "generator/emit.h"
 #include "topo_build.h"
 
 //---- libtcc ----

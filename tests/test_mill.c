@@ -2,13 +2,14 @@
  * a path offset seen on the right face, entry and exit ramps, and the
  * independence of the result from the removal interval */
 #include "fmtest.h"
+#include "millrun/millrun.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "job.h"
+#include "job/job.h"
 
 // |F| per step, collected by the run callback
 typedef struct trace {

@@ -9,8 +9,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "model_int.h"
-#include "topo.h"
+#include "generator/model_int.h"
+#include "generator/topo.h"
 
 //---- helpers ----
 

@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dyn.h"
+#include "generator/dyn.h"
 #include "topo_build.h"
 
 typedef struct opc {

@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "stock_impl.h"
+#include "mill/stock_impl.h"
 
 #define MM 1e-3
 

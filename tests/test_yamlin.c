@@ -1,5 +1,6 @@
 /* test_yamlin.c: the strict YAML layer: every error class with its exact
  * file:line:col, the number grammar, and the typed accessors. */
+#include "base/ident.h"
 #include "fmtest.h"
 
 #include <math.h>
@@ -8,8 +9,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "topo.h"
-#include "yamlin.h"
+#include "base/yamlin.h"
+#include "generator/topo.h"
 
 //---- fixtures ----
 

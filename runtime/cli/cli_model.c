@@ -5,8 +5,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "cli.h"
-#include "cli_model.h"
+#include "cli/cli.h"
+#include "cli/cli_model.h"
 
 //---- options ----
 

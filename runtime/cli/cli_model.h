@@ -6,8 +6,8 @@
 #define FM_CLI_MODEL_H
 
 #include "flexmill.h"
-#include "load.h"
-#include "topo.h"
+#include "load/load.h"
+#include "generator/topo.h"
 
 /* "--name VALUE" or "--name=VALUE" at argv[*i]: 1 and *val set (and *i
  * advanced past VALUE), 0 if argv[*i] is another option, -1 if VALUE is

@@ -6,8 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli.h"
-#include "cli_model.h"
+#include "base/clock.h"
+#include "cli/cli.h"
+#include "cli/cli_model.h"
 
 enum { NSTATE = 64, MAX_REPEATS = 101 };
 

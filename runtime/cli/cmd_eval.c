@@ -2,9 +2,9 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "cli.h"
-#include "cli_model.h"
-#include "out.h"
+#include "cli/cli.h"
+#include "cli/cli_model.h"
+#include "base/out.h"
 
 // the --help text, with the sign convention
 static void help(void)

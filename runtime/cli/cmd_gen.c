@@ -6,10 +6,10 @@
 #include <string.h>
 #include <time.h>
 
-#include "cli.h"
-#include "emit.h"
-#include "out.h"
-#include "topo.h"
+#include "cli/cli.h"
+#include "generator/emit.h"
+#include "base/out.h"
+#include "generator/topo.h"
 
 // the --help text
 static void usage(FILE *f)

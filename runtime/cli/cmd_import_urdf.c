@@ -3,8 +3,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "cli.h"
-#include "topo.h"
+#include "cli/cli.h"
+#include "generator/topo.h"
 
 static void usage(FILE *f)
 {

@@ -6,10 +6,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli.h"
-#include "cli_model.h"
-#include "dyn.h"
-#include "emit.h"
+#include "cli/cli.h"
+#include "cli/cli_model.h"
+#include "generator/dyn.h"
+#include "generator/emit.h"
 
 // LAPACK: Cholesky solve of a symmetric positive definite system
 void dposv_(const char *uplo, const int *n, const int *nrhs, double *a,

@@ -4,10 +4,12 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "cli.h"
-#include "job.h"
-#include "load.h"
-#include "out.h"
+#include "base/clock.h"
+#include "base/out.h"
+#include "cli/cli.h"
+#include "job/job.h"
+#include "load/load.h"
+#include "millrun/millrun.h"
 
 // the --help text
 static void help(void)

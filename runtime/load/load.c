@@ -2,9 +2,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "emit.h"
-#include "load.h"
-#include "topo.h"
+#include "base/clock.h"
+#include "generator/emit.h"
+#include "generator/topo.h"
+#include "load/load.h"
 
 /* statements per chunk under tcc: a chunk's frame holds about 8 bytes
  * per local, and this keeps it under 64 KB */

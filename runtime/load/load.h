@@ -62,7 +62,4 @@ char *fm_code_source(const struct fm_code *c, fm_error *err);
 fm_model *fm_model_build(const struct fm_topo *t, const fm_load_opts *opts,
                          fm_load_stats *stats, fm_error *err);
 
-/* seconds on a monotonic clock */
-double fm_now(void);
-
 #endif

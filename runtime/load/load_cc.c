@@ -19,8 +19,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "load.h"
-#include "out.h"
+#include "base/clock.h"
+#include "base/out.h"
+#include "load/load.h"
 
 // -march=native is legitimate: the object is built on the machine using it
 // and a call without prototype must fail here as it does under tcc.

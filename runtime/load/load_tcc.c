@@ -6,7 +6,7 @@
 
 #include <libtcc.h>
 
-#include "load.h"
+#include "load/load.h"
 
 //---- diagnostics ----
 

@@ -3,8 +3,8 @@
 #include <math.h>
 #include <string.h>
 
-#include "mill.h"
-#include "yamlin.h"
+#include "mill/mill.h"
+#include "base/yamlin.h"
 
 //---- tool ----
 

@@ -19,7 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mill.h"
+#include "mill/mill.h"
 
 // a memory cell: the slice centre when a tooth last swept this angle, and
 // the spindle angle then (-inf: never swept); and the same for the sweep

@@ -24,8 +24,8 @@
 #ifndef FM_MILL_H
 #define FM_MILL_H
 
-#include "flexmill.h"
-#include "stock.h"
+#include "base/base.h"
+#include "mill/stock.h"
 
 //---- tool and material ----
 

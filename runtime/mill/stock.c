@@ -2,7 +2,7 @@
  * algebra of one ray, and the point and segment queries.  Removal is in
  * stock_cut.c, the comparison with an ideal part in stock_compare.c, the
  * STL surface in stock_mesh.c. */
-#include "stock_impl.h"
+#include "mill/stock_impl.h"
 
 #include <math.h>
 #include <stdlib.h>

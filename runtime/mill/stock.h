@@ -11,7 +11,7 @@
 #define FM_STOCK_H
 
 #include <stdio.h>
-#include "flexmill.h"
+#include "base/base.h"
 
 typedef struct fm_stock fm_stock;
 

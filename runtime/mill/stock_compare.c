@@ -11,7 +11,7 @@
  * of the symmetric difference of the two material sets to sum_abs, which is
  * what sum |d| is when the counts agree, so eq. 11 stays continuous.
  */
-#include "stock_impl.h"
+#include "mill/stock_impl.h"
 
 #include <math.h>
 #include <string.h>

@@ -21,7 +21,7 @@
  * FM_CUT_ROT_TOL, up to FM_CUT_MAX_PIECES (for turns > ~ 3 deg with a
  * 20 mm tool, where the bound grows in proportion).
  */
-#include "stock_impl.h"
+#include "mill/stock_impl.h"
 
 #include <math.h>
 

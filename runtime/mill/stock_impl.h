@@ -10,7 +10,7 @@
 #ifndef FM_STOCK_IMPL_H
 #define FM_STOCK_IMPL_H
 
-#include "stock.h"
+#include "mill/stock.h"
 
 /* intervals stored inside the ray itself: a block, a slot or a pocket
  * leaves at most two on almost every ray, so only rare rays reach the heap */

@@ -16,7 +16,7 @@
  * The lattice is swept in z layers keeping two layers of nodes and cells,
  * so memory stays O(nx ny) whatever the resolution.
  */
-#include "stock_impl.h"
+#include "mill/stock_impl.h"
 
 #include <math.h>
 #include <stdint.h>

@@ -8,7 +8,7 @@
 #ifndef FM_ORACLE_H
 #define FM_ORACLE_H
 
-#include "topo.h"
+#include "generator/topo.h"
 
 typedef struct fm_oracle {
     int ndof, nbody;              /* nbody: bodies with mass (FM_COM rows) */

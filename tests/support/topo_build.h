@@ -9,7 +9,7 @@
 #ifndef FM_TOPO_BUILD_H
 #define FM_TOPO_BUILD_H
 
-#include "topo.h"
+#include "generator/topo.h"
 
 //---- builder ----
 

@@ -1,5 +1,5 @@
 /* out.c: atomic output files and the JSON writer */
-#include "out.h"
+#include "base/out.h"
 
 #include <errno.h>
 #include <math.h>

@@ -12,8 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "topo.h"
-#include "yamlin.h"
+#include "base/ident.h"
+#include "base/yamlin.h"
 
 #define FM_YAML_MAX_DEPTH 256           /* [ and { nesting               */
 #define FM_YAML_MAX_BYTES (64 << 20)    /* no input file is this large   */

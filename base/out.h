@@ -8,7 +8,7 @@
 #define FM_OUT_H
 
 #include <stdio.h>
-#include "flexmill.h"
+#include "base/base.h"
 
 typedef struct fm_out {
     FILE *f;

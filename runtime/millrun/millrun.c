@@ -5,8 +5,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "job.h"
-#include "load.h"
+#include "base/clock.h"
+#include "job/job.h"
+#include "millrun/millrun.h"
 
 //---- statistics ----
 

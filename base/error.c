@@ -1,9 +1,9 @@
-/* diag.c: error reports shared by every stage */
+/* error.c: error reports shared by every stage, and the kernel names */
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
-#include "flexmill.h"
+#include "base/base.h"
 
 const char *const fm_quantity_name[FM_NQUANT] = {
     "mass", "h", "F_gravity", "F_spring", "tcp_pose", "J_tcp", "Jdqd_tcp",
@@ -34,4 +34,12 @@ void fm_error_at(fm_error *e, const char *file, int line, int col,
     vsnprintf(e->msg + n, sizeof e->msg - n, fmt, ap);
     va_end(ap);
     e->code = FM_BADINPUT;
+}
+
+void fm_error_reset(fm_error *e)
+{
+    if (e) {
+        e->code = FM_OK;
+        e->msg[0] = '\0';
+    }
 }

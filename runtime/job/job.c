@@ -3,7 +3,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "job.h"
+#include "base/yamlin.h"
+#include "job/job.h"
 
 #define MM 1e-3
 #define DEG (M_PI / 180)

@@ -9,7 +9,7 @@
 #define FM_YAMLIN_H
 
 #include <yaml.h>
-#include "flexmill.h"
+#include "base/base.h"
 
 typedef struct fm_ydoc {
     yaml_document_t doc;

@@ -1,7 +1,7 @@
 /* clock.c: wall time for progress reports and benchmarks */
 #include <time.h>
 
-#include "load.h"
+#include "base/clock.h"
 
 // CLOCK_MONOTONIC: immune to wall-clock changes during a benchmark
 double fm_now(void)

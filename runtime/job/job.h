@@ -1,6 +1,4 @@
-/* job.h: a milling job (docs/job-format.md) and its tool path, and the run
- * of a job with an ideally stiff machine (the tool follows the path
- * exactly).
+/* job.h: a milling job (docs/job-format.md) and its tool path.
  *
  * The job file is YAML with lengths in mm, angles in degrees and feeds in
  * mm/min; everything here is SI (m, rad, m/s).  The robot simulation adds
@@ -12,8 +10,7 @@
 
 #include <stdio.h>
 
-#include "mill.h"
-#include "yamlin.h"
+#include "mill/mill.h"
 
 //---- tool path ----
 
@@ -87,34 +84,5 @@ void fm_job_free(fm_job *j);
 /* the tool pose (FM_TCP_POSE layout) at tip x: axis +z of the stock frame,
  * tooth 0 along +x at spindle angle 0 */
 void fm_job_pose(const double x[3], double pose[12]);
-
-//---- run with an ideally stiff machine ----
-
-typedef struct fm_axis_stats {
-    double mean, rms, min, max;
-} fm_axis_stats;
-
-typedef struct fm_run {
-    fm_stock *stock;   /* machined workpiece (owned)       */
-    fm_stock *ideal;   /* block minus nominal swept volume */
-    long steps;
-    double dt, duration;
-    double vol_block, vol_removed, vol_ideal_removed; /* m^3 */
-    double expected;   /* a_p a_e L of a single straight pass, or NaN */
-    double ap, ae, len;
-    fm_axis_stats force[3];     /* over every step */
-    fm_axis_stats force_cut[3]; /* over the steps with an engaged tooth */
-    long steps_cut;
-    double t_first_cut, t_last_cut;
-    double secs_mill, secs_ideal;
-} fm_run;
-
-/* called once per step (forces.csv); may be NULL */
-typedef void (*fm_run_step_fn)(void *ctx, double t, double phi,
-                               const fm_mill_out *o);
-
-int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
-               int progress, fm_error *err);
-void fm_run_free(fm_run *r);
 
 #endif
