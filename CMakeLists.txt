@@ -13,12 +13,17 @@ project(flexmill VERSION 0.1.0 LANGUAGES C)
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS ON)
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+# what users build: Release unless told otherwise (scripts/test.sh tests
+# Release, and RelWithDebInfo under the sanitizers)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING
+      "Debug, Release, RelWithDebInfo or MinSizeRel" FORCE)
 endif()
 
 option(FM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(FM_WERROR "Treat warnings as errors" ON)
+# a developer and CI setting (scripts/test.sh turns it on): a user's newer
+# compiler may warn where ours does not, which must not break their build
+option(FM_WERROR "Treat warnings as errors" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(FM_WERROR)
@@ -29,6 +34,12 @@ if(FM_SANITIZE)
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# what the benchmarks and `flexmill --version` report they were built with
+string(TOUPPER "${CMAKE_BUILD_TYPE}" FM_BUILD_TYPE_UC)
+string(STRIP "${CMAKE_C_FLAGS} ${CMAKE_C_FLAGS_${FM_BUILD_TYPE_UC}}" FM_BUILD_FLAGS)
+set(FM_BUILD_INFO FM_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+    FM_BUILD_FLAGS="${FM_BUILD_FLAGS}$<$<BOOL:${FM_SANITIZE}>: -fsanitize=address,undefined>"
+    FM_BUILD_CC="${CMAKE_C_COMPILER_ID} ${CMAKE_C_COMPILER_VERSION}")
 
 #---- dependencies: Debian packages only (scripts/setup.sh installs them) ----
 find_package(PkgConfig REQUIRED)
@@ -50,3 +61,5 @@ add_subdirectory(generator)
 add_subdirectory(runtime)
 add_subdirectory(tests)
 add_subdirectory(bench)
+# install rules, libflexmill.a, flexmill.pc and the CMake package
+include(cmake/package.cmake)

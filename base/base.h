@@ -21,8 +21,17 @@ extern "C" {
 /* exit codes shared by every subcommand */
 enum { FM_OK = 0, FM_FAIL = 1, FM_BADINPUT = 2 };
 
-/* the first error wins; msg reads "file:line:col: what is wrong" whenever
- * the error has a place in an input file */
+/* Return codes: every function of the library API that can fail returns
+ * FM_OK (0), FM_FAIL (out of memory, a failing system call or compiler) or
+ * FM_BADINPUT (malformed or inconsistent input), never -1, and fills the
+ * fm_error it was given; functions returning a pointer return NULL instead.
+ *
+ * An fm_error holds the first failure of one operation: the first error
+ * wins (it is the cause, later ones follow from it), so an error that is
+ * already set is never overwritten.  Start each operation with a zeroed
+ * fm_error ({0}) or call fm_error_reset to reuse one.  msg reads
+ * "file:line:col: what is wrong" whenever the error has a place in an input
+ * file.  One fm_error per thread: it is not shared. */
 typedef struct fm_error {
     int code; /* FM_OK, FM_FAIL or FM_BADINPUT */
     char msg[1024];
@@ -35,6 +44,32 @@ void fm_error_at(fm_error *e, const char *file, int line, int col,
 /* make e reusable for the next operation (an fm_error holds the first
  * failure of one operation; reset it before reusing it) */
 void fm_error_reset(fm_error *e);
+
+/*---- progress ----*/
+
+/* The library never prints: long operations (milling a job, compiling a
+ * model, simulating, compensating) report progress through this callback,
+ * called from the thread that runs the operation, and front-ends show it.
+ * stage names what runs ("mill", "compiling X.c with cc"); done of total
+ * units so far.  total > 1: a count of steps, done = total at the end;
+ * total = 1: a one-off stage, reported at done = 0 (start) and 1 (end);
+ * total = 0: a note, reported once. */
+typedef void (*fm_progress_fn)(void *ctx, const char *stage, double done,
+                               double total);
+
+/* a callback and its context; fn NULL: no report */
+typedef struct fm_progress {
+    fm_progress_fn fn;
+    void *ctx;
+} fm_progress;
+
+/* call p->fn if there is one (p may be NULL) */
+static inline void fm_progress_report(const fm_progress *p, const char *stage,
+                                      double done, double total)
+{
+    if (p && p->fn)
+        p->fn(p->ctx, stage, done, total);
+}
 
 /*---- generated kernels ----*/
 

@@ -7,6 +7,8 @@ file(GLOB FM_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.c)
 foreach(src ${FM_BENCHES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  # each benchmark prints the build type and flags it was built with
+  target_compile_definitions(${name} PRIVATE ${FM_BUILD_INFO})
   if(DEFINED FM_BENCH_LIBS_${name})
     target_link_libraries(${name} PRIVATE ${FM_BENCH_LIBS_${name}})
   else()

@@ -18,6 +18,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "bench/build_info.h"
 #include "flexmill.h"
 #include "load/load.h"
 #include "generator/topo.h"
@@ -139,6 +140,7 @@ int main(int argc, char **argv)
     }
     for (int i = 0; i < m->nparam; i++)
         r.p[i] = m->param_default[i];
+    fm_bench_print_build(stdout);
     printf("%s %s: M %.0f ns, h %.0f ns, M+h fused %.0f ns per call\n",
            m->name, argv[2], ns_per_call(run_mass, &r), ns_per_call(run_h, &r),
            ns_per_call(run_mass_h, &r));

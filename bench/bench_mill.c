@@ -10,6 +10,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench/build_info.h"
 #include "job/job.h"
 #include "load/load.h"
 #include "millrun/millrun.h"
@@ -128,6 +129,7 @@ int main(int argc, char **argv)
     snprintf(def, sizeof def, "%s/jobs/face-milling.yaml", src ? src : ".");
     const char *path = argc > 1 ? argv[1] : def;
     printf("bench_mill: %s (one core)\n", path);
+    fm_bench_print_build(stdout);
     int rc = 0;
     rc |= bench(path, 0.10e-3, 360, 1); /* the defaults */
     rc |= bench(path, 0.10e-3, 90, 1);

@@ -10,6 +10,11 @@
  *                          0.05 mm are timed over their first 10 mm and
  *                          scaled to 100 mm; no STL at 0.05 mm (0.5 GB)
  *   bench_stock --full     every pass over its whole length
+ *   bench_stock --checkpoint  only the checkpoint costs (below)
+ * Checkpoints: the stock of jobs/face-milling.yaml (30 x 100 x 10 mm at
+ * 0.1 mm) half way through its pass, and a milling state of its tool:
+ * the time and memory of fm_stock_copy and fm_mill_copy, and what the
+ * first removal after a copy costs.
  * Times are CPU seconds of the process.
  */
 #include <math.h>
@@ -18,6 +23,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench/build_info.h"
+#include "mill/mill.h"
 #include "mill/stock.h"
 
 #define MM 1e-3
@@ -47,13 +54,105 @@ static double pass(fm_stock *s, double step, double len, long *ncut)
     return now() - t0;
 }
 
+//---- checkpoints ----
+
+/* the face-milling pass (tip at x = 0, z = -2 mm, D10 along +y) from y0 to
+ * y1 in removal steps of one revolution (2 teeth x 0.13 mm) */
+static void face_pass(fm_stock *s, fm_cyl *a, double y1)
+{
+    const double step = 0.26 * MM;
+    while (a->tip[1] < y1) {
+        fm_cyl b = *a;
+        b.tip[1] = fmin(y1, a->tip[1] + step);
+        fm_stock_cut(s, a, &b);
+        *a = b;
+    }
+}
+
+/* copy time and memory of a checkpoint of the face-milling job */
+static int checkpoints(void)
+{
+    double lo[3] = {0, 0, -10 * MM}, hi[3] = {30 * MM, 100 * MM, 0};
+    fm_error err = {0};
+    fm_stock *s = fm_stock_block(lo, hi, 0.1 * MM, &err);
+    if (!s) {
+        fprintf(stderr, "bench_stock: %s\n", err.msg);
+        return 1;
+    }
+    fm_cyl a = {{0, -8 * MM, -2 * MM}, {0, 0, 1}, 5 * MM, 20 * MM};
+    face_pass(s, &a, 50 * MM);
+    // a milling state of the job's tool (the chip memory is most of it)
+    fm_mill_cfg cfg;
+    memset(&cfg, 0, sizeof cfg);
+    fm_mill_cfg_defaults(&cfg);
+    cfg.tool = (fm_tool){10 * MM, 30 * M_PI / 180, 20 * MM, 2};
+    fm_mill *m = fm_mill_new(&cfg, s, &err);
+    if (!m) {
+        fprintf(stderr, "bench_stock: %s\n", err.msg);
+        return 1;
+    }
+    printf("\ncheckpoint of the face-milling job half way (stock 30 x 100 x "
+           "10 mm at 0.1 mm, D10 tool):\n");
+    enum { NCOPY = 20 };
+    fm_stock *c[NCOPY];
+    double t0 = now();
+    for (int i = 0; i < NCOPY; i++)
+        c[i] = fm_stock_copy(s);
+    double tc = (now() - t0) / NCOPY;
+    fm_mill *mc[NCOPY];
+    t0 = now();
+    for (int i = 0; i < NCOPY; i++)
+        mc[i] = fm_mill_copy(m, c[i], &err);
+    double tm = (now() - t0) / NCOPY;
+    for (int i = 0; i < NCOPY; i++)
+        if (!c[i] || !mc[i]) {
+            fprintf(stderr, "bench_stock: out of memory copying\n");
+            return 1;
+        }
+    printf("  stock %.1f MB, fm_stock_copy %.3f ms, the copy holds %.2f MB "
+           "of its own\n", fm_stock_bytes(s) / 1e6, 1e3 * tc,
+           fm_stock_own_bytes(c[0]) / 1e6);
+    printf("  mill state %.1f MB, fm_mill_copy %.3f ms\n",
+           fm_mill_bytes(m) / 1e6, 1e3 * tm);
+    // the next removal step on a copy: it un-shares what it writes
+    fm_cyl a0 = a;
+    t0 = now();
+    face_pass(c[0], &a, 50.26 * MM);
+    double t1 = now() - t0;
+    t0 = now();
+    face_pass(c[0], &a, 50.52 * MM);
+    double t2 = now() - t0;
+    printf("  first removal step after the copy %.3f ms (the next one %.3f "
+           "ms); the copy then holds %.2f MB of its own\n", 1e3 * t1,
+           1e3 * t2, fm_stock_own_bytes(c[0]) / 1e6);
+    // the rest of the pass on the copy, which must end where the
+    // original's does
+    face_pass(c[0], &a, 108 * MM);
+    face_pass(s, &a0, 108 * MM);
+    fm_stock_diff d;
+    fm_stock_compare(c[0], s, &d, NULL, &err);
+    printf("  rest of the pass on the copy: %.2f MB of its own; the "
+           "original, cut the same, differs by %.3g m at most\n",
+           fm_stock_own_bytes(c[0]) / 1e6, d.all.max_abs);
+    for (int i = 0; i < NCOPY; i++) {
+        fm_mill_free(mc[i]);
+        fm_stock_free(c[i]);
+    }
+    fm_mill_free(m);
+    fm_stock_free(s);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc > 1 && !strcmp(argv[1], "--checkpoint"))
+        return checkpoints();
     int full = argc > 1 && !strcmp(argv[1], "--full");
     double lo[3] = {0, 0, 0}, hi[3] = {120 * MM, 30 * MM, 20 * MM};
     const double hs[3] = {0.2 * MM, 0.1 * MM, 0.05 * MM};
     const double steps[2] = {0.13 * MM, 0.0007 * MM};
     printf("block 120 x 30 x 20 mm, D10 slot 2 mm deep, 100 mm pass\n");
+    fm_bench_print_build(stdout);
     printf("%8s %10s %9s %10s %12s %10s %10s %9s %9s\n", "h mm", "rays",
            "MB", "build s", "step mm", "cuts", "us/cut", "pass s", "err %");
     for (int ih = 0; ih < 3; ih++) {
@@ -146,5 +245,5 @@ int main(int argc, char **argv)
     if (!full)
         printf("* timed over the first 10 mm, scaled to 100 mm\n");
     printf("CPU seconds; err: removed volume vs the analytic slot\n");
-    return 0;
+    return checkpoints();
 }

@@ -60,12 +60,19 @@
 #ifndef CHAIN40_H
 #define CHAIN40_H
 
-/* sizes: q and qd hold chain40_NDOF values, p chain40_NPARAM, the work
- * array w chain40_NWORK; kernel NAME writes chain40_NOUT_NAME values */
+/* C linkage, so that C++ programs link the code compiled as C */
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* sizes: q and qd hold chain40_NDOF values (chain40_NACT of them
+ * actuated), p chain40_NPARAM, the work array w chain40_NWORK; kernel
+ * NAME writes chain40_NOUT_NAME values */
 #define chain40_NDOF 40
 #define chain40_NBODY 40
 #define chain40_NWORK 1033
 #define chain40_NPARAM 0
+#define chain40_NACT 40
 #define chain40_NOUT_mass 1600
 #define chain40_NOUT_h 40
 #define chain40_NOUT_F_gravity 40
@@ -103,5 +110,16 @@ void chain40_com(const double *q, const double *qd, const double *p,
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void chain40_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
+/* the model's data, for programs that link this code: parameter defaults
+ * (the model file's values) and names, chain40_NPARAM each; DOF names and
+ * 1 (actuated) or 0 (unactuated: a spring and a damper), chain40_NDOF each */
+extern const double chain40_param_default[];
+extern const char *const chain40_param_name[];
+extern const char *const chain40_dof_name[];
+extern const int chain40_dof_actuated[];
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -60,12 +60,19 @@
 #ifndef CHAIN40_RIGID_H
 #define CHAIN40_RIGID_H
 
-/* sizes: q and qd hold chain40_rigid_NDOF values, p chain40_rigid_NPARAM, the work
- * array w chain40_rigid_NWORK; kernel NAME writes chain40_rigid_NOUT_NAME values */
+/* C linkage, so that C++ programs link the code compiled as C */
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* sizes: q and qd hold chain40_rigid_NDOF values (chain40_rigid_NACT of them
+ * actuated), p chain40_rigid_NPARAM, the work array w chain40_rigid_NWORK; kernel
+ * NAME writes chain40_rigid_NOUT_NAME values */
 #define chain40_rigid_NDOF 40
 #define chain40_rigid_NBODY 40
 #define chain40_rigid_NWORK 1033
 #define chain40_rigid_NPARAM 0
+#define chain40_rigid_NACT 40
 #define chain40_rigid_NOUT_mass 1600
 #define chain40_rigid_NOUT_h 40
 #define chain40_rigid_NOUT_F_gravity 40
@@ -103,5 +110,16 @@ void chain40_rigid_com(const double *q, const double *qd, const double *p,
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void chain40_rigid_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
+/* the model's data, for programs that link this code: parameter defaults
+ * (the model file's values) and names, chain40_rigid_NPARAM each; DOF names and
+ * 1 (actuated) or 0 (unactuated: a spring and a damper), chain40_rigid_NDOF each */
+extern const double chain40_rigid_param_default[];
+extern const char *const chain40_rigid_param_name[];
+extern const char *const chain40_rigid_dof_name[];
+extern const int chain40_rigid_dof_actuated[];
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -27,12 +27,19 @@
 #ifndef PLANAR2R_FLEX_H
 #define PLANAR2R_FLEX_H
 
-/* sizes: q and qd hold planar2r_flex_NDOF values, p planar2r_flex_NPARAM, the work
- * array w planar2r_flex_NWORK; kernel NAME writes planar2r_flex_NOUT_NAME values */
+/* C linkage, so that C++ programs link the code compiled as C */
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* sizes: q and qd hold planar2r_flex_NDOF values (planar2r_flex_NACT of them
+ * actuated), p planar2r_flex_NPARAM, the work array w planar2r_flex_NWORK; kernel
+ * NAME writes planar2r_flex_NOUT_NAME values */
 #define planar2r_flex_NDOF 4
 #define planar2r_flex_NBODY 3
 #define planar2r_flex_NWORK 48
 #define planar2r_flex_NPARAM 4
+#define planar2r_flex_NACT 2
 #define planar2r_flex_NOUT_mass 16
 #define planar2r_flex_NOUT_h 4
 #define planar2r_flex_NOUT_F_gravity 4
@@ -74,5 +81,16 @@ void planar2r_flex_com(const double *q, const double *qd, const double *p,
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void planar2r_flex_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
+/* the model's data, for programs that link this code: parameter defaults
+ * (the model file's values) and names, planar2r_flex_NPARAM each; DOF names and
+ * 1 (actuated) or 0 (unactuated: a spring and a damper), planar2r_flex_NDOF each */
+extern const double planar2r_flex_param_default[];
+extern const char *const planar2r_flex_param_name[];
+extern const char *const planar2r_flex_dof_name[];
+extern const int planar2r_flex_dof_actuated[];
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -40,6 +40,19 @@
 #endif
 #endif
 
+//---- model data (declared in the header) ----
+
+const double planar2r_flex_rigid_param_default[4] = {
+    1000000 /* k_s1_t */,
+    1000 /* d_s1_t */,
+    500000 /* k_s2_t */,
+    500 /* d_s2_t */
+};
+const char *const planar2r_flex_rigid_param_name[4] = {"k_s1_t", "d_s1_t", "k_s2_t", "d_s2_t"};
+const char *const planar2r_flex_rigid_dof_name[2] = {"s1", "s2"};
+const int planar2r_flex_rigid_dof_actuated[2] = {1, 1};
+
+
 //---- mass ----
 
 /* mass: M(q), ndof x ndof, row-major, symmetric.

@@ -27,12 +27,19 @@
 #ifndef TOOLMASS_H
 #define TOOLMASS_H
 
-/* sizes: q and qd hold toolmass_NDOF values, p toolmass_NPARAM, the work
- * array w toolmass_NWORK; kernel NAME writes toolmass_NOUT_NAME values */
+/* C linkage, so that C++ programs link the code compiled as C */
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* sizes: q and qd hold toolmass_NDOF values (toolmass_NACT of them
+ * actuated), p toolmass_NPARAM, the work array w toolmass_NWORK; kernel
+ * NAME writes toolmass_NOUT_NAME values */
 #define toolmass_NDOF 4
 #define toolmass_NBODY 3
 #define toolmass_NWORK 48
 #define toolmass_NPARAM 4
+#define toolmass_NACT 2
 #define toolmass_NOUT_mass 16
 #define toolmass_NOUT_h 4
 #define toolmass_NOUT_F_gravity 4
@@ -74,5 +81,16 @@ void toolmass_com(const double *q, const double *qd, const double *p,
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void toolmass_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
+/* the model's data, for programs that link this code: parameter defaults
+ * (the model file's values) and names, toolmass_NPARAM each; DOF names and
+ * 1 (actuated) or 0 (unactuated: a spring and a damper), toolmass_NDOF each */
+extern const double toolmass_param_default[];
+extern const char *const toolmass_param_name[];
+extern const char *const toolmass_dof_name[];
+extern const int toolmass_dof_actuated[];
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

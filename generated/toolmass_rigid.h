@@ -25,12 +25,19 @@
 #ifndef TOOLMASS_RIGID_H
 #define TOOLMASS_RIGID_H
 
-/* sizes: q and qd hold toolmass_rigid_NDOF values, p toolmass_rigid_NPARAM, the work
- * array w toolmass_rigid_NWORK; kernel NAME writes toolmass_rigid_NOUT_NAME values */
+/* C linkage, so that C++ programs link the code compiled as C */
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* sizes: q and qd hold toolmass_rigid_NDOF values (toolmass_rigid_NACT of them
+ * actuated), p toolmass_rigid_NPARAM, the work array w toolmass_rigid_NWORK; kernel
+ * NAME writes toolmass_rigid_NOUT_NAME values */
 #define toolmass_rigid_NDOF 2
 #define toolmass_rigid_NBODY 3
 #define toolmass_rigid_NWORK 24
 #define toolmass_rigid_NPARAM 4
+#define toolmass_rigid_NACT 2
 #define toolmass_rigid_NOUT_mass 4
 #define toolmass_rigid_NOUT_h 2
 #define toolmass_rigid_NOUT_F_gravity 2
@@ -72,5 +79,16 @@ void toolmass_rigid_com(const double *q, const double *qd, const double *p,
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void toolmass_rigid_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
+/* the model's data, for programs that link this code: parameter defaults
+ * (the model file's values) and names, toolmass_rigid_NPARAM each; DOF names and
+ * 1 (actuated) or 0 (unactuated: a spring and a damper), toolmass_rigid_NDOF each */
+extern const double toolmass_rigid_param_default[];
+extern const char *const toolmass_rigid_param_name[];
+extern const char *const toolmass_rigid_dof_name[];
+extern const int toolmass_rigid_dof_actuated[];
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -143,6 +143,84 @@
 #endif
 #endif
 
+//---- model data (declared in the header) ----
+
+const double tx200_param_default[69] = {
+    30 /* spindle_mass */,
+    3000000 /* k_link1_z */,
+    3000 /* d_link1_z */,
+    9000000 /* k_link1_x */,
+    9000 /* d_link1_x */,
+    9000000 /* k_link1_y */,
+    9000 /* d_link1_y */,
+    4000000 /* k_link2_z */,
+    4000 /* d_link2_z */,
+    12000000 /* k_link2_x */,
+    12000 /* d_link2_x */,
+    12000000 /* k_link2_y */,
+    12000 /* d_link2_y */,
+    10000000 /* k_link2_b1y */,
+    10000 /* d_link2_b1y */,
+    10000000 /* k_link2_b1z */,
+    10000 /* d_link2_b1z */,
+    10000000 /* k_link2_b2y */,
+    10000 /* d_link2_b2y */,
+    10000000 /* k_link2_b2z */,
+    10000 /* d_link2_b2z */,
+    10000000 /* k_link2_b3y */,
+    10000 /* d_link2_b3y */,
+    10000000 /* k_link2_b3z */,
+    10000 /* d_link2_b3z */,
+    10000000 /* k_link2_b4y */,
+    10000 /* d_link2_b4y */,
+    10000000 /* k_link2_b4z */,
+    10000 /* d_link2_b4z */,
+    2000000 /* k_link3_z */,
+    2000 /* d_link3_z */,
+    6000000 /* k_link3_x */,
+    6000 /* d_link3_x */,
+    6000000 /* k_link3_y */,
+    6000 /* d_link3_y */,
+    10000000 /* k_link3_b1z */,
+    10000 /* d_link3_b1z */,
+    10000000 /* k_link3_b1x */,
+    10000 /* d_link3_b1x */,
+    10000000 /* k_link3_b2z */,
+    10000 /* d_link3_b2z */,
+    10000000 /* k_link3_b2x */,
+    10000 /* d_link3_b2x */,
+    10000000 /* k_link3_b3z */,
+    10000 /* d_link3_b3z */,
+    10000000 /* k_link3_b3x */,
+    10000 /* d_link3_b3x */,
+    10000000 /* k_link3_b4z */,
+    10000 /* d_link3_b4z */,
+    10000000 /* k_link3_b4x */,
+    10000 /* d_link3_b4x */,
+    400000 /* k_link4_z */,
+    400 /* d_link4_z */,
+    1200000 /* k_link4_x */,
+    1200 /* d_link4_x */,
+    1200000 /* k_link4_y */,
+    1200 /* d_link4_y */,
+    300000 /* k_link5_z */,
+    300 /* d_link5_z */,
+    900000 /* k_link5_x */,
+    900 /* d_link5_x */,
+    900000 /* k_link5_y */,
+    900 /* d_link5_y */,
+    150000 /* k_link6_z */,
+    150 /* d_link6_z */,
+    450000 /* k_link6_x */,
+    450 /* d_link6_x */,
+    450000 /* k_link6_y */,
+    450 /* d_link6_y */
+};
+const char *const tx200_param_name[69] = {"spindle_mass", "k_link1_z", "d_link1_z", "k_link1_x", "d_link1_x", "k_link1_y", "d_link1_y", "k_link2_z", "d_link2_z", "k_link2_x", "d_link2_x", "k_link2_y", "d_link2_y", "k_link2_b1y", "d_link2_b1y", "k_link2_b1z", "d_link2_b1z", "k_link2_b2y", "d_link2_b2y", "k_link2_b2z", "d_link2_b2z", "k_link2_b3y", "d_link2_b3y", "k_link2_b3z", "d_link2_b3z", "k_link2_b4y", "d_link2_b4y", "k_link2_b4z", "d_link2_b4z", "k_link3_z", "d_link3_z", "k_link3_x", "d_link3_x", "k_link3_y", "d_link3_y", "k_link3_b1z", "d_link3_b1z", "k_link3_b1x", "d_link3_b1x", "k_link3_b2z", "d_link3_b2z", "k_link3_b2x", "d_link3_b2x", "k_link3_b3z", "d_link3_b3z", "k_link3_b3x", "d_link3_b3x", "k_link3_b4z", "d_link3_b4z", "k_link3_b4x", "d_link3_b4x", "k_link4_z", "d_link4_z", "k_link4_x", "d_link4_x", "k_link4_y", "d_link4_y", "k_link5_z", "d_link5_z", "k_link5_x", "d_link5_x", "k_link5_y", "d_link5_y", "k_link6_z", "d_link6_z", "k_link6_x", "d_link6_x", "k_link6_y", "d_link6_y"};
+const char *const tx200_dof_name[40] = {"link1", "link1_z", "link1_x", "link1_y", "link2", "link2_z", "link2_x", "link2_y", "link2_b1y", "link2_b1z", "link2_b2y", "link2_b2z", "link2_b3y", "link2_b3z", "link2_b4y", "link2_b4z", "link3", "link3_z", "link3_x", "link3_y", "link3_b1z", "link3_b1x", "link3_b2z", "link3_b2x", "link3_b3z", "link3_b3x", "link3_b4z", "link3_b4x", "link4", "link4_z", "link4_x", "link4_y", "link5", "link5_z", "link5_x", "link5_y", "link6", "link6_z", "link6_x", "link6_y"};
+const int tx200_dof_actuated[40] = {1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+
+
 //---- mass ----
 
 // mass, part 1 of 7

@@ -128,12 +128,19 @@
 #ifndef TX200_H
 #define TX200_H
 
-/* sizes: q and qd hold tx200_NDOF values, p tx200_NPARAM, the work
- * array w tx200_NWORK; kernel NAME writes tx200_NOUT_NAME values */
+/* C linkage, so that C++ programs link the code compiled as C */
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* sizes: q and qd hold tx200_NDOF values (tx200_NACT of them
+ * actuated), p tx200_NPARAM, the work array w tx200_NWORK; kernel
+ * NAME writes tx200_NOUT_NAME values */
 #define tx200_NDOF 40
 #define tx200_NBODY 15
 #define tx200_NWORK 741
 #define tx200_NPARAM 69
+#define tx200_NACT 6
 #define tx200_NOUT_mass 1600
 #define tx200_NOUT_h 40
 #define tx200_NOUT_F_gravity 40
@@ -240,5 +247,16 @@ void tx200_com(const double *q, const double *qd, const double *p,
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void tx200_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
+/* the model's data, for programs that link this code: parameter defaults
+ * (the model file's values) and names, tx200_NPARAM each; DOF names and
+ * 1 (actuated) or 0 (unactuated: a spring and a damper), tx200_NDOF each */
+extern const double tx200_param_default[];
+extern const char *const tx200_param_name[];
+extern const char *const tx200_dof_name[];
+extern const int tx200_dof_actuated[];
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -109,6 +109,84 @@
 #endif
 #endif
 
+//---- model data (declared in the header) ----
+
+const double tx200_rigid_param_default[69] = {
+    30 /* spindle_mass */,
+    3000000 /* k_link1_z */,
+    3000 /* d_link1_z */,
+    9000000 /* k_link1_x */,
+    9000 /* d_link1_x */,
+    9000000 /* k_link1_y */,
+    9000 /* d_link1_y */,
+    4000000 /* k_link2_z */,
+    4000 /* d_link2_z */,
+    12000000 /* k_link2_x */,
+    12000 /* d_link2_x */,
+    12000000 /* k_link2_y */,
+    12000 /* d_link2_y */,
+    10000000 /* k_link2_b1y */,
+    10000 /* d_link2_b1y */,
+    10000000 /* k_link2_b1z */,
+    10000 /* d_link2_b1z */,
+    10000000 /* k_link2_b2y */,
+    10000 /* d_link2_b2y */,
+    10000000 /* k_link2_b2z */,
+    10000 /* d_link2_b2z */,
+    10000000 /* k_link2_b3y */,
+    10000 /* d_link2_b3y */,
+    10000000 /* k_link2_b3z */,
+    10000 /* d_link2_b3z */,
+    10000000 /* k_link2_b4y */,
+    10000 /* d_link2_b4y */,
+    10000000 /* k_link2_b4z */,
+    10000 /* d_link2_b4z */,
+    2000000 /* k_link3_z */,
+    2000 /* d_link3_z */,
+    6000000 /* k_link3_x */,
+    6000 /* d_link3_x */,
+    6000000 /* k_link3_y */,
+    6000 /* d_link3_y */,
+    10000000 /* k_link3_b1z */,
+    10000 /* d_link3_b1z */,
+    10000000 /* k_link3_b1x */,
+    10000 /* d_link3_b1x */,
+    10000000 /* k_link3_b2z */,
+    10000 /* d_link3_b2z */,
+    10000000 /* k_link3_b2x */,
+    10000 /* d_link3_b2x */,
+    10000000 /* k_link3_b3z */,
+    10000 /* d_link3_b3z */,
+    10000000 /* k_link3_b3x */,
+    10000 /* d_link3_b3x */,
+    10000000 /* k_link3_b4z */,
+    10000 /* d_link3_b4z */,
+    10000000 /* k_link3_b4x */,
+    10000 /* d_link3_b4x */,
+    400000 /* k_link4_z */,
+    400 /* d_link4_z */,
+    1200000 /* k_link4_x */,
+    1200 /* d_link4_x */,
+    1200000 /* k_link4_y */,
+    1200 /* d_link4_y */,
+    300000 /* k_link5_z */,
+    300 /* d_link5_z */,
+    900000 /* k_link5_x */,
+    900 /* d_link5_x */,
+    900000 /* k_link5_y */,
+    900 /* d_link5_y */,
+    150000 /* k_link6_z */,
+    150 /* d_link6_z */,
+    450000 /* k_link6_x */,
+    450 /* d_link6_x */,
+    450000 /* k_link6_y */,
+    450 /* d_link6_y */
+};
+const char *const tx200_rigid_param_name[69] = {"spindle_mass", "k_link1_z", "d_link1_z", "k_link1_x", "d_link1_x", "k_link1_y", "d_link1_y", "k_link2_z", "d_link2_z", "k_link2_x", "d_link2_x", "k_link2_y", "d_link2_y", "k_link2_b1y", "d_link2_b1y", "k_link2_b1z", "d_link2_b1z", "k_link2_b2y", "d_link2_b2y", "k_link2_b2z", "d_link2_b2z", "k_link2_b3y", "d_link2_b3y", "k_link2_b3z", "d_link2_b3z", "k_link2_b4y", "d_link2_b4y", "k_link2_b4z", "d_link2_b4z", "k_link3_z", "d_link3_z", "k_link3_x", "d_link3_x", "k_link3_y", "d_link3_y", "k_link3_b1z", "d_link3_b1z", "k_link3_b1x", "d_link3_b1x", "k_link3_b2z", "d_link3_b2z", "k_link3_b2x", "d_link3_b2x", "k_link3_b3z", "d_link3_b3z", "k_link3_b3x", "d_link3_b3x", "k_link3_b4z", "d_link3_b4z", "k_link3_b4x", "d_link3_b4x", "k_link4_z", "d_link4_z", "k_link4_x", "d_link4_x", "k_link4_y", "d_link4_y", "k_link5_z", "d_link5_z", "k_link5_x", "d_link5_x", "k_link5_y", "d_link5_y", "k_link6_z", "d_link6_z", "k_link6_x", "d_link6_x", "k_link6_y", "d_link6_y"};
+const char *const tx200_rigid_dof_name[6] = {"link1", "link2", "link3", "link4", "link5", "link6"};
+const int tx200_rigid_dof_actuated[6] = {1, 1, 1, 1, 1, 1};
+
+
 //---- mass ----
 
 /* mass: M(q), ndof x ndof, row-major, symmetric.
@@ -222,18 +300,18 @@ void tx200_rigid_mass(
     w[27] = oz3_y;
     w[33] = 0;
     const double t34 = R2_12*R2_32;
-    const double t35 = 0.25 + (t5 - 0.15000000000000002*R2_12);
-    const double t36 = p3_z - 0.15000000000000002*R2_32;
-    const double Ic3_xz = Ic4_xz - (0.3120000000000001*t34 + 80*(t35*t36));
+    const double t35 = 0.25 + (t5 - 0.15*R2_12);
+    const double t36 = p3_z - 0.15*R2_32;
+    const double Ic3_xz = Ic4_xz - (0.312*t34 + 80*(t35*t36));
     const double t37 = 80*(t36*t36);
     const double Ic3_hz = 80*t36 + Ic4_hz;
-    w[54] = R2_32*Ic3_xz + R2_12*(1.200125 + (t37 - 0.3120000000000001*(R2_12*R2_12) + t30)) - oz3_y*Ic3_hz;
+    w[54] = R2_32*Ic3_xz + R2_12*(1.2001249999999999 + (t37 - 0.312*(R2_12*R2_12) + t30)) - oz3_y*Ic3_hz;
     w[55] = R2_32*Ic4_yz + R2_12*Ic4_xy;
     const double t38 = R2_32*R2_32;
     const double t39 = 80*(t35*t35);
-    const double t40 = t39 - 0.3120000000000001*t38 + t33;
+    const double t40 = t39 - 0.312*t38 + t33;
     const double Ic3_hx = 80*t35 + Ic4_hx;
-    w[56] = R2_32*(1.200125 + t40) + R2_12*Ic3_xz + oz3_y*Ic3_hx;
+    w[56] = R2_32*(1.2001249999999999 + t40) + R2_12*Ic3_xz + oz3_y*Ic3_hx;
     w[57] = -R2_32*Ic5_hy;
     w[58] = oz3_y*(110 + p[0]) - (R2_12*Ic3_hz - R2_32*Ic3_hx);
     w[59] = R2_12*Ic5_hy;
@@ -404,14 +482,14 @@ void tx200_rigid_h(
     const double t30 = wL3_x*wL3_z;
     const double t31 = S5*fL5_5 - C5*fL5_4;
     const double fL4_3 = 0.08*dwL4_z + (C5*fL5_2 + S5*fL5_1 - 0.194*t31);
-    const double fL3_2 = 2.1120000000000005*t30 - 2.6880000000000006*dwL4_z - 12.000000000000002*aL3_x - fL4_3;
+    const double fL3_2 = 2.1119999999999997*t30 - 2.6879999999999997*dwL4_z - 12*aL3_x - fL4_3;
     const double t32 = t5*wL3_z;
-    const double fL3_1 = 2.6880000000000006*dwL3_x + 2.1120000000000005*t32 - 12.000000000000002*aL4_z + (C4*fL4_1 - S4*fL4_2);
-    const double fL3_5 = 12.000000000000002*dwL3_x - 80*aL4_z + 12.000000000000002*t32 - (25*aL4_z + t29);
+    const double fL3_1 = 2.6879999999999997*dwL3_x + 2.1119999999999997*t32 - 12*aL4_z + (C4*fL4_1 - S4*fL4_2);
+    const double fL3_5 = 12*dwL3_x - 80*aL4_z + 12*t32 - (25*aL4_z + t29);
     const double t33 = C4*t25 + S4*aL3_x;
     const double t34 = 25*t33 + (Ic5_m*(t33 + (0.194*(wL4_x*wL4_x) + 0.194*(wL4_z*wL4_z))) + (wL5_y*t27 + wL5_x*t28));
     const double fL4_4 = 25*aL4_x + t31;
-    const double fL3_4 = 80*aL3_x + 12.000000000000002*dwL4_z - 12.000000000000002*t30 + (S4*t34 + C4*fL4_4);
+    const double fL3_4 = 80*aL3_x + 12*dwL4_z - 12*t30 + (S4*t34 + C4*fL4_4);
     const double t35 = C3*fL3_5 + S3*fL3_4;
     const double fL2_1 = 26.032*dwL2_x + 25.168*t12 + 91.19999999999999*t1 + (C3*fL3_1 - S3*fL3_2 - 0.8*t35);
     const double fL2_6 = 228*t1 + 48*dwL2_x + 48*t12 - t35;
@@ -419,7 +497,7 @@ void tx200_rigid_h(
     out[0] = t36 + 0.25*(209*t1 + fL2_6);
     const double t37 = C3*fL3_4 - S3*fL3_5;
     const double t38 = 25.168*t19 + 48*aL2_x + (C3*fL3_2 + S3*fL3_1 + 0.8*t37);
-    const double fL3_6 = 12.000000000000002*(t5*t5) + 12.000000000000002*(wL3_x*wL3_x) - 80*t25 + (S4*fL4_4 - C4*t34);
+    const double fL3_6 = 12*(t5*t5) + 12*(wL3_x*wL3_x) - 80*t25 + (S4*fL4_4 - C4*t34);
     const double t39 = S2*(fL3_6 - (120*t22 + (48*t23 + 48*t24))) - C2*(120*aL2_x + 48*t19 + t37);
     out[1] = 0.95*t39 - t38 - (64.94583333333333*t16 + 26.125*t15);
     out[2] = -t38;
@@ -455,7 +533,7 @@ void tx200_rigid_F_gravity(
     const double t3 = t2 + 0.194*R4_12;
     const double Ic5_hx = p[0]*(0.25 + (t3 + 0.125*R4_12)) + 5*(0.25 + (t3 - 0.025*R4_12));
     const double Ic4_hx = 25*p3_x + Ic5_hx;
-    const double Ic2_hx = 120*(0.25 + (t1 + 0.4*R2_12)) + (80*(0.25 + (t2 - 0.15000000000000002*R2_12)) + Ic4_hx);
+    const double Ic2_hx = 120*(0.25 + (t1 + 0.4*R2_12)) + (80*(0.25 + (t2 - 0.15*R2_12)) + Ic4_hx);
     out[1] = 9.81*(220*(0.25 + 0.475*S1) + Ic2_hx) - 2.4525*(450 + p[0]);
     out[2] = 9.81*Ic2_hx - 9.81*((0.25 + t1)*(230 + p[0]));
     const double R4_22 = S3*S4;
@@ -795,11 +873,11 @@ void tx200_rigid_com(
     out[31] = S0*t13;
     out[32] = 0.642 + (p2_z + 0.7200000000000001*R2_32);
     const double t14 = t6 + 0.8*R2_12;
-    const double t15 = 0.25 + (t14 - 0.15000000000000002*R2_12);
+    const double t15 = 0.25 + (t14 - 0.15*R2_12);
     out[33] = C0*t15;
     out[34] = S0*t15;
     const double p3_z = p2_z + 0.8*R2_32;
-    out[35] = 0.642 + (p3_z - 0.15000000000000002*R2_32);
+    out[35] = 0.642 + (p3_z - 0.15*R2_32);
     const double p3_x = 0.25 + t14;
     out[36] = C0*p3_x;
     out[37] = S0*p3_x;
@@ -945,18 +1023,18 @@ FM_CHUNK void tx200_rigid_mass_h_0(
     w[67] = oz3_y;
     w[73] = 0;
     const double t34 = R2_12*R2_32;
-    const double t35 = 0.25 + (t5 - 0.15000000000000002*R2_12);
-    const double t36 = p3_z - 0.15000000000000002*R2_32;
-    const double Ic3_xz = Ic4_xz - (0.3120000000000001*t34 + 80*(t35*t36));
+    const double t35 = 0.25 + (t5 - 0.15*R2_12);
+    const double t36 = p3_z - 0.15*R2_32;
+    const double Ic3_xz = Ic4_xz - (0.312*t34 + 80*(t35*t36));
     const double t37 = 80*(t36*t36);
     const double Ic3_hz = 80*t36 + Ic4_hz;
-    w[94] = R2_32*Ic3_xz + R2_12*(1.200125 + (t37 - 0.3120000000000001*(R2_12*R2_12) + t30)) - oz3_y*Ic3_hz;
+    w[94] = R2_32*Ic3_xz + R2_12*(1.2001249999999999 + (t37 - 0.312*(R2_12*R2_12) + t30)) - oz3_y*Ic3_hz;
     w[95] = R2_32*Ic4_yz + R2_12*Ic4_xy;
     const double t38 = R2_32*R2_32;
     const double t39 = 80*(t35*t35);
-    const double t40 = t39 - 0.3120000000000001*t38 + t33;
+    const double t40 = t39 - 0.312*t38 + t33;
     const double Ic3_hx = 80*t35 + Ic4_hx;
-    w[96] = R2_32*(1.200125 + t40) + R2_12*Ic3_xz + oz3_y*Ic3_hx;
+    w[96] = R2_32*(1.2001249999999999 + t40) + R2_12*Ic3_xz + oz3_y*Ic3_hx;
     w[97] = -R2_32*Ic5_hy;
     w[98] = oz3_y*(110 + p[0]) - (R2_12*Ic3_hz - R2_32*Ic3_hx);
     w[99] = R2_12*Ic5_hy;
@@ -1145,14 +1223,14 @@ FM_CHUNK void tx200_rigid_mass_h_1(
     const double t77 = wL3_x*wL3_z;
     const double t78 = S5*fL5_5 - C5*fL5_4;
     const double fL4_3 = 0.08*dwL4_z + (C5*fL5_2 + S5*fL5_1 - 0.194*t78);
-    const double fL3_2 = 2.1120000000000005*t77 - 2.6880000000000006*dwL4_z - 12.000000000000002*aL3_x - fL4_3;
+    const double fL3_2 = 2.1119999999999997*t77 - 2.6879999999999997*dwL4_z - 12*aL3_x - fL4_3;
     const double t79 = t52*wL3_z;
-    const double fL3_1 = 2.6880000000000006*dwL3_x + 2.1120000000000005*t79 - 12.000000000000002*aL4_z + (C4*fL4_1 - S4*fL4_2);
-    const double fL3_5 = 12.000000000000002*dwL3_x - 80*aL4_z + 12.000000000000002*t79 - (25*aL4_z + t76);
+    const double fL3_1 = 2.6879999999999997*dwL3_x + 2.1119999999999997*t79 - 12*aL4_z + (C4*fL4_1 - S4*fL4_2);
+    const double fL3_5 = 12*dwL3_x - 80*aL4_z + 12*t79 - (25*aL4_z + t76);
     const double t80 = C4*t72 + S4*aL3_x;
     const double t81 = 25*t80 + (Ic5_m*(t80 + (0.194*(wL4_x*wL4_x) + 0.194*(wL4_z*wL4_z))) + (wL5_y*t74 + wL5_x*t75));
     const double fL4_4 = 25*aL4_x + t78;
-    const double fL3_4 = 80*aL3_x + 12.000000000000002*dwL4_z - 12.000000000000002*t77 + (S4*t81 + C4*fL4_4);
+    const double fL3_4 = 80*aL3_x + 12*dwL4_z - 12*t77 + (S4*t81 + C4*fL4_4);
     const double t82 = C3*fL3_5 + S3*fL3_4;
     const double fL2_1 = 26.032*dwL2_x + 25.168*t59 + 91.19999999999999*t48 + (C3*fL3_1 - S3*fL3_2 - 0.8*t82);
     const double fL2_6 = 228*t48 + 48*dwL2_x + 48*t59 - t82;
@@ -1160,7 +1238,7 @@ FM_CHUNK void tx200_rigid_mass_h_1(
     out[36] = t83 + 0.25*(209*t48 + fL2_6);
     const double t84 = C3*fL3_4 - S3*fL3_5;
     const double t85 = 25.168*t66 + 48*aL2_x + (C3*fL3_2 + S3*fL3_1 + 0.8*t84);
-    const double fL3_6 = 12.000000000000002*(t52*t52) + 12.000000000000002*(wL3_x*wL3_x) - 80*t72 + (S4*fL4_4 - C4*t81);
+    const double fL3_6 = 12*(t52*t52) + 12*(wL3_x*wL3_x) - 80*t72 + (S4*fL4_4 - C4*t81);
     const double t86 = S2*(fL3_6 - (120*t69 + (48*t70 + 48*t71))) - C2*(120*aL2_x + 48*t66 + t84);
     out[37] = 0.95*t86 - t85 - (64.94583333333333*t63 + 26.125*t62);
     out[38] = -t85;

@@ -94,12 +94,19 @@
 #ifndef TX200_RIGID_H
 #define TX200_RIGID_H
 
-/* sizes: q and qd hold tx200_rigid_NDOF values, p tx200_rigid_NPARAM, the work
- * array w tx200_rigid_NWORK; kernel NAME writes tx200_rigid_NOUT_NAME values */
+/* C linkage, so that C++ programs link the code compiled as C */
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* sizes: q and qd hold tx200_rigid_NDOF values (tx200_rigid_NACT of them
+ * actuated), p tx200_rigid_NPARAM, the work array w tx200_rigid_NWORK; kernel
+ * NAME writes tx200_rigid_NOUT_NAME values */
 #define tx200_rigid_NDOF 6
 #define tx200_rigid_NBODY 15
 #define tx200_rigid_NWORK 112
 #define tx200_rigid_NPARAM 69
+#define tx200_rigid_NACT 6
 #define tx200_rigid_NOUT_mass 36
 #define tx200_rigid_NOUT_h 6
 #define tx200_rigid_NOUT_F_gravity 6
@@ -206,5 +213,16 @@ void tx200_rigid_com(const double *q, const double *qd, const double *p,
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void tx200_rigid_mass_h(const double *q, const double *qd, const double *p,
     double *out, double *w);
+/* the model's data, for programs that link this code: parameter defaults
+ * (the model file's values) and names, tx200_rigid_NPARAM each; DOF names and
+ * 1 (actuated) or 0 (unactuated: a spring and a damper), tx200_rigid_NDOF each */
+extern const double tx200_rigid_param_default[];
+extern const char *const tx200_rigid_param_name[];
+extern const char *const tx200_rigid_dof_name[];
+extern const int tx200_rigid_dof_actuated[];
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -16,4 +16,9 @@ add_library(fmgen STATIC ${FMGEN_SOURCES} ${EMBED_C})
 # path-qualified includes: "generator/topo.h"
 target_include_directories(fmgen PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(fmgen PUBLIC fmbase
-                      PRIVATE LibXml2::LibXml2 ${LAPACK_LIBRARIES} m)
+                      PRIVATE LibXml2::LibXml2 m)
+# the generated constants are folded here: exact IEEE arithmetic, never a
+# fused multiply-add that a -march with FMA would allow, so generated/ is
+# the same bytes on every machine (no LAPACK either: dyn_mass.c has its
+# own 3x3 eigen-decomposition)
+target_compile_options(fmgen PRIVATE -ffp-contract=off)

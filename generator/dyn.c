@@ -5,6 +5,18 @@
  * pipeline order: kinematics (dyn_kin.c), inertias, M and gravity
  * (dyn_mass.c), h and Jdot*qd (dyn_bias.c), the TCP and COM (dyn_kin.c),
  * the springs (here).
+ *
+ * Mimic joints.  A mimic joint is a moving joint without a coordinate of
+ * its own: its value is theta_j = qm_j q_L + qo_j (dyn_angle).  The
+ * formulations run over the moving joints ("DOFs" in the builder, n of
+ * them) exactly as without mimics, each with its own frame and motion
+ * subspace S_j; only the joint values and rates are those affine
+ * functions.  With G the n x nq matrix G[j][qi_j] = qm_j, theta = G q + qo
+ * and thetadot = G qd, thetaddot = G qdd (G is constant), so by virtual
+ * work the coordinates see M = G^T M_j G, h = G^T h_j(theta, G qd), F_g =
+ * G^T F_g,j, J = J_j G, and Jdot qd is the joint-space one: a mimic's
+ * column adds to its leader's with the multiplier (dyn_gather), and the
+ * recursions (composite inertias, Newton-Euler) stay those of a tree.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -24,14 +36,15 @@ static int finite_all(const double *v, int n)
     return 1;
 }
 
-// 0 if every index, number and axis the formulations rely on is sane
+// FM_OK if every index, number and axis the formulations rely on is sane,
+// else FM_BADINPUT
 static int check_topo(const fm_topo *t, fm_error *err)
 {
     if (!finite_all(t->gravity, 3) || !finite_all(t->tcp_xyz, 3) ||
         !finite_all(t->tcp_rpy, 3)) {
         fm_error_set(err, FM_BADINPUT, "%s: gravity or TCP pose is not a "
                      "finite number", t->source);
-        return -1;
+        return FM_BADINPUT;
     }
     for (int i = 0; i < t->nbody; i++) {
         const fm_body *y = &t->body[i];
@@ -41,17 +54,17 @@ static int check_topo(const fm_topo *t, fm_error *err)
             !finite_all(&y->armature, 1)) {
             fm_error_at(err, t->source, y->line, y->col,
                         "body %s: a value is not a finite number", y->name);
-            return -1;
+            return FM_BADINPUT;
         }
         if (y->mass < 0) {
             fm_error_at(err, t->source, y->line, y->col,
                         "body %s: negative mass", y->name);
-            return -1;
+            return FM_BADINPUT;
         }
         if (y->parent < -1 || y->parent >= i) {
             fm_error_at(err, t->source, y->line, y->col,
                         "body %s: its parent must come before it", y->name);
-            return -1;
+            return FM_BADINPUT;
         }
         if (y->joint != FM_JOINT_FIXED) {
             double n = sqrt(y->axis[0] * y->axis[0] + y->axis[1] * y->axis[1] +
@@ -59,22 +72,30 @@ static int check_topo(const fm_topo *t, fm_error *err)
             if (!(n > 1e-12) || !isfinite(n)) {
                 fm_error_at(err, t->source, y->line, y->col,
                             "body %s: joint axis is zero", y->name);
-                return -1;
+                return FM_BADINPUT;
             }
+        }
+        if (y->mimic && (y->mimic_of < 0 || y->mimic_of >= t->nbody ||
+                         !fm_body_is_dof(&t->body[y->mimic_of]) ||
+                         !isfinite(y->mimic_mult) ||
+                         !isfinite(y->mimic_off))) {
+            fm_error_at(err, t->source, y->line, y->col,
+                        "body %s: a mimic joint must follow a DOF", y->name);
+            return FM_BADINPUT;
         }
         if (y->mass_param >= t->nparam || y->k_param >= t->nparam ||
             y->d_param >= t->nparam) {
             fm_error_at(err, t->source, y->line, y->col,
                         "body %s: parameter index out of range", y->name);
-            return -1;
+            return FM_BADINPUT;
         }
     }
     if (t->tcp_body < -1 || t->tcp_body >= t->nbody) {
         fm_error_set(err, FM_BADINPUT, "%s: TCP body %d does not exist",
                      t->source, t->tcp_body);
-        return -1;
+        return FM_BADINPUT;
     }
-    return 0;
+    return FM_OK;
 }
 
 //---- constant folding ----
@@ -209,19 +230,66 @@ static void springs(dynb *b)
 {
     fm_expool *x = b->x;
     fm_ex *fs = b->d->out[FM_F_SPRING];
+    for (int i = 0; i < b->nq; i++)
+        fs[i] = dv_k(b, 0);
     for (int j = 0; j < b->n; j++) {
         const fm_body *y = &b->t->body[b->body[j]];
-        fs[j] = dv_k(b, 0);
-        if (y->actuated)
+        if (y->actuated || y->mimic)
             continue;
+        int i = b->qi[j];
         fm_ex f = dv_k(b, 0);
         if (y->k_param >= 0)
             f = fm_ex_mul(x, fm_ex_var(x, FM_EX_P, y->k_param),
-                          fm_ex_var(x, FM_EX_Q, j));
+                          fm_ex_var(x, FM_EX_Q, i));
         if (y->d_param >= 0)
             f = fm_ex_add(x, f, fm_ex_mul(x, fm_ex_var(x, FM_EX_P, y->d_param),
-                                          fm_ex_var(x, FM_EX_QD, j)));
-        fs[j] = fm_ex_neg(x, f);
+                                          fm_ex_var(x, FM_EX_QD, i)));
+        fs[i] = fm_ex_neg(x, f);
+    }
+}
+
+//---- mimic joints ----
+
+fm_ex dyn_angle(dynb *b, int j)
+{
+    fm_expool *x = b->x;
+    fm_ex q = fm_ex_var(x, FM_EX_Q, b->qi[j]);
+    if (!b->t->body[b->body[j]].mimic)
+        return q;
+    fm_ex a = fm_ex_add(x, fm_ex_mul(x, dv_k(b, b->qm[j]), q),
+                        dv_k(b, b->qo[j]));
+    dv_hint(b, a, "qm%d", j, "");
+    return a;
+}
+
+fm_ex dyn_rate(dynb *b, int j)
+{
+    fm_expool *x = b->x;
+    fm_ex qd = fm_ex_var(x, FM_EX_QD, b->qi[j]);
+    if (!b->t->body[b->body[j]].mimic)
+        return qd;
+    return fm_ex_mul(x, dv_k(b, b->qm[j]), qd);
+}
+
+void dyn_gather(dynb *b, int j, fm_ex v, fm_ex *acc)
+{
+    fm_expool *x = b->x;
+    if (b->qm[j] != 1)
+        v = fm_ex_mul(x, dv_k(b, b->qm[j]), v);
+    *acc = fm_ex_add(x, *acc, v);
+}
+
+// each DOF's coordinate: its own, or its leader's for a mimic
+static void coordinates(dynb *b)
+{
+    const fm_topo *t = b->t;
+    for (int j = 0; j < b->n; j++) {
+        const fm_body *y = &t->body[b->body[j]];
+        b->qi[j] = fm_topo_dof_of_body(t, y->mimic ? y->mimic_of
+                                                    : b->body[j]);
+        b->qm[j] = y->mimic ? y->mimic_mult : 1;
+        b->qo[j] = y->mimic ? y->mimic_off : 0;
+        b->mimic |= y->mimic;
     }
 }
 
@@ -247,6 +315,9 @@ static void free_builder(dynb *b)
     free(b->split);
     free(b->Dx);
     free(b->gam);
+    free(b->qi);
+    free(b->qm);
+    free(b->qo);
 }
 
 // the pool and the output tables
@@ -269,13 +340,15 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
 {
     memset(d, 0, sizeof *d);
     if (check_topo(t, err))
-        return -1;
+        return FM_BADINPUT;
     dynb b = {0};
     b.t = t;
     b.d = d;
     b.nb = t->nbody;
-    b.n = fm_topo_ndof(t);
-    int n = b.n, nb1 = t->nbody + 1, n1 = n + 1;
+    for (int i = 0; i < t->nbody; i++)
+        b.n += t->body[i].joint != FM_JOINT_FIXED;
+    b.nq = fm_topo_ndof(t);
+    int n = b.n, nq = b.nq, nb1 = t->nbody + 1, n1 = n + 1;
     b.dof = calloc(nb1, sizeof *b.dof);
     b.frame = calloc(nb1, sizeof *b.frame);
     b.E = calloc(nb1, sizeof *b.E);
@@ -294,14 +367,17 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
     b.split = calloc(n1, sizeof *b.split);
     b.Dx = calloc(n1, sizeof *b.Dx);
     b.gam = calloc(n1, sizeof *b.gam);
+    b.qi = calloc(n1, sizeof *b.qi);
+    b.qm = calloc(n1, sizeof *b.qm);
+    b.qo = calloc(n1, sizeof *b.qo);
     d->pool = b.x = fm_ex_pool_new();
-    d->ndof = n;
+    d->ndof = nq;
     for (int i = 0; i < t->nbody; i++)
         d->nbody += t->body[i].mass != 0 || t->body[i].mass_param >= 0;
-    d->nout[FM_MASS] = n * n;
-    d->nout[FM_H] = d->nout[FM_F_GRAVITY] = d->nout[FM_F_SPRING] = n;
+    d->nout[FM_MASS] = nq * nq;
+    d->nout[FM_H] = d->nout[FM_F_GRAVITY] = d->nout[FM_F_SPRING] = nq;
     d->nout[FM_TCP_POSE] = 12;
-    d->nout[FM_J_TCP] = 6 * n;
+    d->nout[FM_J_TCP] = 6 * nq;
     d->nout[FM_JDQD_TCP] = 6;
     d->nout[FM_COM] = 3 * d->nbody;
     d->crb_S = calloc(6 * n1, sizeof *d->crb_S);
@@ -311,7 +387,7 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
     int ok = b.dof && b.frame && b.E && b.body && b.D && b.pd && b.root &&
              b.F && b.W && b.S && b.I && b.hasI && b.Ic && b.IL && b.x &&
              d->crb_S && d->crb_F && d->crb_parent && d->crb_arm &&
-             b.phi && b.split && b.Dx && b.gam;
+             b.phi && b.split && b.Dx && b.gam && b.qi && b.qm && b.qo;
     for (int k = 0; k < FM_NQUANT && ok; k++) {
         d->out[k] = calloc(d->nout[k] ? d->nout[k] : 1, sizeof(fm_ex));
         ok = d->out[k] != NULL;
@@ -320,19 +396,38 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
         fm_error_set(err, FM_FAIL, "out of memory building the dynamics");
         free_builder(&b);
         fm_dyn_free(d);
-        return -1;
+        return FM_FAIL;
     }
 
     choose_frames(&b);
-    if (dyn_kinematics(&b, err) || dyn_inertias(&b, err)) {
-        free_builder(&b);
-        fm_dyn_free(d);
-        return -1;
+    coordinates(&b);
+    int rc = FM_OK;
+    if (dyn_kinematics(&b, err) || dyn_inertias(&b, err))
+        rc = err && err->code ? err->code : FM_FAIL;
+    if (rc == FM_OK) {
+        dyn_mass(&b);
+        if (dyn_bias(&b))
+            fm_error_set(err, rc = FM_FAIL, "out of memory building h");
     }
-    dyn_mass(&b);
-    dyn_bias(&b);
-    dyn_tcp(&b);
-    springs(&b);
+    if (rc == FM_OK) {
+        dyn_tcp(&b);
+        springs(&b);
+        // the pool's failure is sticky: one check covers every stage
+        if (fm_ex_pool_error(b.x))
+            fm_error_set(err, rc = FM_FAIL, "%s: %s", t->source,
+                         fm_ex_pool_error(b.x));
+    }
+    if (rc == FM_OK && b.mimic) { // M is not S_i . F_j per coordinate
+        free(d->crb_S);
+        free(d->crb_F);
+        free(d->crb_parent);
+        free(d->crb_arm);
+        d->crb_S = d->crb_F = NULL;
+        d->crb_parent = NULL;
+        d->crb_arm = NULL;
+    }
     free_builder(&b);
-    return 0;
+    if (rc)
+        fm_dyn_free(d);
+    return rc;
 }

@@ -8,7 +8,6 @@
  * the transforms cost less than building world-frame inertias would (this
  * halved h on the 40-DOF chain).
  */
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -27,7 +26,7 @@ typedef struct joint {
 static void joint_of(dynb *b, int j, joint *J)
 {
     fm_expool *x = b->x;
-    fm_ex q = fm_ex_var(x, FM_EX_Q, j), K[9];
+    fm_ex q = dyn_angle(b, j), K[9];
     const double *D = b->D[j];
     for (int i = 0; i < 9; i++)
         K[i] = dv_k(b, b->split[j] ? b->Dx[j][i] : D[i]);
@@ -113,7 +112,7 @@ static void cross_ez(dynb *b, const fm_ex u[3], fm_ex s, fm_ex out[3])
 // are constants and the joint axis is z: h_j is one component of the
 // force.  Classical form (angular velocity and acceleration, acceleration
 // of the frame origin): no linear velocity is needed.
-static void bias_local(dynb *b)
+static int bias_local(dynb *b)
 {
     fm_expool *x = b->x;
     int n = b->n;
@@ -121,15 +120,18 @@ static void bias_local(dynb *b)
            *fc = calloc(n + 1, sizeof *fc);
     joint *J = calloc(n + 1, sizeof *J);
     if (!w || !a || !fc || !J) {
-        fprintf(stderr, "flexmill: out of memory (dynamics)\n");
-        abort(); // as the expression pool does
+        free(w);
+        free(a);
+        free(fc);
+        free(J);
+        return FM_FAIL;
     }
     fm_ex zero = dv_k(b, 0), z3[3] = {zero, zero, zero};
     // w[j].a: angular velocity; a[j].a: angular acceleration, a[j].l:
     // acceleration of the frame's origin
     for (int j = 0; j < n; j++) {
         int rev = b->t->body[b->body[j]].joint == FM_JOINT_REVOLUTE;
-        fm_ex qd = fm_ex_var(x, FM_EX_QD, j), t[3], u[3];
+        fm_ex qd = dyn_rate(b, j), t[3], u[3];
         joint_of(b, j, &J[j]);
         int p = b->pd[j];
         memcpy(w[j].a, z3, sizeof z3);
@@ -183,13 +185,18 @@ static void bias_local(dynb *b)
     }
     static const char *const fx[6] = {"_1", "_2", "_3", "_4", "_5", "_6"};
     fm_ex *h = b->d->out[FM_H];
+    for (int i = 0; b->mimic && i < b->nq; i++)
+        h[i] = zero;
     for (int j = n - 1; j >= 0; j--) {
         for (int k = 0; k < 3; k++) {
             dv_hint(b, fc[j].a[k], "fL%d", j, fx[k]);
             dv_hint(b, fc[j].l[k], "fL%d", j, fx[3 + k]);
         }
         int rev = b->t->body[b->body[j]].joint == FM_JOINT_REVOLUTE;
-        h[j] = rev ? fc[j].a[2] : fc[j].l[2];
+        if (!b->mimic)
+            h[j] = rev ? fc[j].a[2] : fc[j].l[2];
+        else // h = G^T h_j
+            dyn_gather(b, j, rev ? fc[j].a[2] : fc[j].l[2], &h[b->qi[j]]);
         int p = b->pd[j];
         if (p >= 0) {
             dyn_sv t;
@@ -202,10 +209,11 @@ static void bias_local(dynb *b)
     free(a);
     free(fc);
     free(J);
+    return FM_OK;
 }
 
 // h and Jdot*qd
-void dyn_bias(dynb *b)
+int dyn_bias(dynb *b)
 {
-    bias_local(b);
+    return bias_local(b);
 }

@@ -50,9 +50,17 @@ typedef struct dynb {
     const fm_topo *t;
     fm_expool *x;
     fm_dyn *d;
-    int n, nb;            /* DOFs, bodies                                  */
+    int n, nb;            /* DOFs (moving joints, mimics included), bodies */
     int *dof;             /* body -> DOF or -1                             */
     int *body;            /* DOF -> body                                   */
+    /* coordinates: DOF j turns by qm[j] q[qi[j]] + qo[j].  Without mimic
+     * joints (mimic = 0) DOF j is coordinate j (qi[j] = j, qm = 1, qo =
+     * 0) and nq = n; a mimic's motion subspace then adds to its leader's
+     * column with the multiplier: M = G^T M_j G, h = G^T h_j, J = J_j G
+     * with G[j][qi[j]] = qm[j] (the derivation opens dyn.c) */
+    int nq, mimic;
+    int *qi;
+    double *qm, *qo;
     int *frame;           /* body -> DOF of its symbolic frame, -1: world  */
     double (*E)[12];      /* body -> constant pose in its frame (R9, p3)   */
     double (*D)[12];      /* DOF -> constant pose of its joint frame,
@@ -75,6 +83,13 @@ typedef struct dynb {
 
 /* cos and sin of q_j + gam_j from those of q_j (revolute, split DOFs) */
 void dyn_turn_angle(dynb *b, int j, fm_ex c, fm_ex s, fm_ex *cg, fm_ex *sg);
+
+/* the joint value of DOF j and its rate: q[j] and qd[j], or for a mimic
+ * qm q[qi] + qo and qm qd[qi] */
+fm_ex dyn_angle(dynb *b, int j);
+fm_ex dyn_rate(dynb *b, int j);
+/* add DOF j's generalized entry v into coordinate entry *acc: qm[j] v */
+void dyn_gather(dynb *b, int j, fm_ex v, fm_ex *acc);
 
 //---- symbolic vector algebra (dyn_vec.c) ----
 
@@ -129,6 +144,7 @@ int dyn_tcp_const(dynb *b, double et[12]);
 int dyn_tcp_point(dynb *b, fm_ex P[3]);
 int dyn_inertias(dynb *b, fm_error *err);     /* dyn_mass.c: I, Ic     */
 void dyn_mass(dynb *b);                        /* dyn_mass.c: M, F_grav */
-void dyn_bias(dynb *b);                        /* dyn_bias.c: h, Jdqd   */
+/* dyn_bias.c: h, Jdqd; FM_FAIL when out of memory */
+int dyn_bias(dynb *b);
 
 #endif

@@ -24,7 +24,7 @@ static void frame_of(dynb *b, int j)
     fm_expool *x = b->x;
     const fm_body *y = &b->t->body[b->body[j]];
     const double *D = b->D[j];
-    fm_ex q = fm_ex_var(x, FM_EX_Q, j);
+    fm_ex q = dyn_angle(b, j);
     fm_ex c = fm_ex_cos(x, q), s = fm_ex_sin(x, q);
     int rev = y->joint == FM_JOINT_REVOLUTE;
     dyn_frame *f = &b->F[j];
@@ -135,7 +135,7 @@ void dyn_tcp(dynb *b)
 {
     const fm_topo *t = b->t;
     fm_ex *pose = b->d->out[FM_TCP_POSE], *J = b->d->out[FM_J_TCP];
-    int n = b->n;
+    int n = b->nq;
     for (int i = 0; i < 6 * n; i++)
         J[i] = dv_k(b, 0);
     double et[12];
@@ -173,8 +173,14 @@ void dyn_tcp(dynb *b)
             dv_rot(b, b->W[r].R, v, v);
             dv_rot(b, b->W[r].R, S->a, w);
             for (int i = 0; i < 3; i++) {
-                J[i * n + j] = v[i];
-                J[(3 + i) * n + j] = w[i];
+                if (!b->mimic) {
+                    J[i * n + j] = v[i];
+                    J[(3 + i) * n + j] = w[i];
+                    continue;
+                }
+                // J = J_j G: a mimic's column adds to its leader's
+                dyn_gather(b, j, v[i], &J[i * n + b->qi[j]]);
+                dyn_gather(b, j, w[i], &J[(3 + i) * n + b->qi[j]]);
             }
         }
     }

@@ -13,9 +13,92 @@
 
 #include "generator/dyn_int.h"
 
-void dsyev_(const char *jobz, const char *uplo, const int *n, double *a,
-            const int *lda, double *w, double *work, const int *lwork,
-            int *info);
+//---- principal axes ----
+
+// one Jacobi rotation of the symmetric a in the plane (p, q), which zeroes
+// a[p][q]; v collects the rotations (its columns become the eigenvectors)
+static void jacobi_rotate(double a[3][3], double v[3][3], int p, int q)
+{
+    double apq = a[p][q];
+    double theta = (a[q][q] - a[p][p]) / (2 * apq);
+    // t = tan of the rotation angle, the smaller root of t^2 + 2 t theta = 1
+    double t = fabs(theta) > 1e150
+                   ? 0.5 / theta
+                   : (theta < 0 ? -1 : 1) / (fabs(theta) + sqrt(theta * theta + 1));
+    double c = 1 / sqrt(t * t + 1), s = t * c;
+    for (int k = 0; k < 3; k++) {
+        double akp = a[k][p], akq = a[k][q];
+        a[k][p] = c * akp - s * akq;
+        a[k][q] = s * akp + c * akq;
+    }
+    for (int k = 0; k < 3; k++) {
+        double apk = a[p][k], aqk = a[q][k];
+        a[p][k] = c * apk - s * aqk;
+        a[q][k] = s * apk + c * aqk;
+    }
+    a[p][q] = a[q][p] = 0;
+    for (int k = 0; k < 3; k++) {
+        double vkp = v[k][p], vkq = v[k][q];
+        v[k][p] = c * vkp - s * vkq;
+        v[k][q] = s * vkp + c * vkq;
+    }
+}
+
+// eigenvalues e (ascending) and orthonormal eigenvectors of the symmetric
+// J (xx yy zz xy xz yz), vector k in vec[3k..3k+2] (LAPACK's layout), by
+// cyclic Jacobi rotations.  Only + - * / and sqrt, all correctly rounded,
+// so the generated constants are the same bits whatever LAPACK or libm is
+// installed (dsyev_ of reference LAPACK and of OpenBLAS differ in the last
+// digits).  Each vector's largest component is positive, so the result
+// does not depend on a library's sign choice either.  Returns -1 if the
+// rotations do not converge.
+static int sym3_eigen(const double J[6], double e[3], double vec[9])
+{
+    double a[3][3] = {{J[0], J[3], J[4]}, {J[3], J[1], J[5]},
+                      {J[4], J[5], J[2]}};
+    double v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    static const int P[3] = {0, 0, 1}, Q[3] = {1, 2, 2};
+    int sweep = 0;
+    for (; sweep < 50; sweep++) {
+        if (a[0][1] == 0 && a[0][2] == 0 && a[1][2] == 0)
+            break;
+        for (int r = 0; r < 3; r++) {
+            int p = P[r], q = Q[r];
+            if (a[p][q] == 0)
+                continue;
+            // an element below the rounding of both diagonal entries is 0
+            double g = 100 * fabs(a[p][q]);
+            if (fabs(a[p][p]) + g == fabs(a[p][p]) &&
+                fabs(a[q][q]) + g == fabs(a[q][q])) {
+                a[p][q] = a[q][p] = 0;
+                continue;
+            }
+            jacobi_rotate(a, v, p, q);
+        }
+    }
+    if (sweep == 50)
+        return -1;
+    // ascending order (a stable insertion sort keeps ties in axis order)
+    int idx[3] = {0, 1, 2};
+    for (int i = 1; i < 3; i++)
+        for (int j = i; j > 0 && a[idx[j]][idx[j]] < a[idx[j - 1]][idx[j - 1]];
+             j--) {
+            int tmp = idx[j];
+            idx[j] = idx[j - 1];
+            idx[j - 1] = tmp;
+        }
+    for (int k = 0; k < 3; k++) {
+        int c = idx[k], big = 0;
+        e[k] = a[c][c];
+        for (int i = 1; i < 3; i++)
+            if (fabs(v[i][c]) > fabs(v[big][c]))
+                big = i;
+        double sg = v[big][c] < 0 ? -1 : 1;
+        for (int i = 0; i < 3; i++)
+            vec[3 * k + i] = sg * v[i][c] + 0.0; // no -0
+    }
+    return 0;
+}
 
 //---- lumps ----
 
@@ -25,9 +108,7 @@ static int rotated_inertia(dynb *b, const fm_ex R[9], const double J[6],
                            fm_ex out[6])
 {
     fm_expool *x = b->x;
-    double a[9] = {J[0], J[3], J[4], J[3], J[1], J[5], J[4], J[5], J[2]};
-    double e[3], work[64];
-    int three = 3, lwork = 64, info = 0;
+    double a[9], e[3];
     double scale = 0;
     for (int i = 0; i < 6; i++)
         scale = fmax(scale, fabs(J[i]));
@@ -35,8 +116,7 @@ static int rotated_inertia(dynb *b, const fm_ex R[9], const double J[6],
         out[i] = dv_k(b, 0);
     if (scale == 0)
         return 0;
-    dsyev_("V", "U", &three, a, &three, e, work, &lwork, &info);
-    if (info != 0)
+    if (sym3_eigen(J, e, a))
         return -1;
     double tol = 1e-12 * fmax(fabs(e[0]), fabs(e[2]));
     int ez = -1;
@@ -250,12 +330,24 @@ done:
 
 //---- M ----
 
+// M_ab += qm_i qm_j v, and its mirror: G^T M_j G pair by pair (dyn.c)
+static void mimic_mass(dynb *b, int i, int j, fm_ex v)
+{
+    fm_ex *M = b->d->out[FM_MASS];
+    int nq = b->nq, qa = b->qi[i], qb = b->qi[j];
+    if (b->qm[i] != 1)
+        v = fm_ex_mul(b->x, dv_k(b, b->qm[i]), v);
+    dyn_gather(b, j, v, &M[qa * nq + qb]);
+    if (i != j)
+        dyn_gather(b, j, v, &M[qb * nq + qa]);
+}
+
 void dyn_mass(dynb *b)
 {
     fm_expool *x = b->x;
     int n = b->n;
     fm_ex *M = b->d->out[FM_MASS];
-    for (int i = 0; i < n * n; i++)
+    for (int i = 0; i < b->nq * b->nq; i++)
         M[i] = dv_k(b, 0);
     static const char *const fx[6] = {"_1", "_2", "_3", "_4", "_5", "_6"};
     for (int j = 0; j < n; j++) {
@@ -266,11 +358,16 @@ void dyn_mass(dynb *b)
             dv_hint(b, F.a[k], "F%d", j, fx[k]);
             dv_hint(b, F.l[k], "F%d", j, fx[3 + k]);
         }
-        for (int i = j; i >= 0; i = b->pd[i])
-            M[i * n + j] = M[j * n + i] = dv_sdot(b, &b->S[i], &F);
+        for (int i = j; i >= 0; i = b->pd[i]) {
+            if (b->mimic)
+                mimic_mass(b, i, j, dv_sdot(b, &b->S[i], &F));
+            else
+                M[i * n + j] = M[j * n + i] = dv_sdot(b, &b->S[i], &F);
+        }
         const fm_body *y = &b->t->body[b->body[j]];
+        int jj = b->qi[j] * b->nq + b->qi[j]; // a mimic has no armature
         if (y->actuated && y->armature != 0)
-            M[j * n + j] = fm_ex_add(x, M[j * n + j], dv_k(b, y->armature));
+            M[jj] = fm_ex_add(x, M[jj], dv_k(b, y->armature));
         // the same in the structured form that the emitter loops over
         fm_dyn *d = b->d;
         for (int k = 0; k < 3; k++) {
@@ -286,6 +383,8 @@ void dyn_mass(dynb *b)
     // gravity: F_j = S_j . [hc x g ; mc g], g in the reference coords
     fm_ex *fg = b->d->out[FM_F_GRAVITY];
     const double *g = b->t->gravity;
+    for (int i = 0; b->mimic && i < b->nq; i++)
+        fg[i] = dv_k(b, 0);
     for (int j = 0; j < n; j++) {
         int r = b->root[j];
         const double *D = b->D[r];
@@ -296,7 +395,7 @@ void dyn_mass(dynb *b)
         dv_const(b, gd, gr);
         if (b->t->body[b->body[r]].joint == FM_JOINT_REVOLUTE) {
             // Rz(q_r)^T gd
-            fm_ex q = fm_ex_var(x, FM_EX_Q, r);
+            fm_ex q = dyn_angle(b, r);
             fm_ex c = fm_ex_cos(x, q), s = fm_ex_sin(x, q);
             fm_ex g0 = fm_ex_add(x, fm_ex_mul(x, c, gr[0]), fm_ex_mul(x, s, gr[1]));
             fm_ex g1 = fm_ex_sub(x, fm_ex_mul(x, c, gr[1]), fm_ex_mul(x, s, gr[0]));
@@ -308,6 +407,9 @@ void dyn_mass(dynb *b)
         dyn_sv w;
         dv_cross(b, c->h, gr, w.a);
         dv_scale(b, c->m, gr, w.l);
-        fg[j] = dv_sdot(b, &b->S[j], &w);
+        if (b->mimic) // F_g = G^T F_g,j
+            dyn_gather(b, j, dv_sdot(b, &b->S[j], &w), &fg[b->qi[j]]);
+        else
+            fg[j] = dv_sdot(b, &b->S[j], &w);
     }
 }

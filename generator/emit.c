@@ -20,6 +20,10 @@
  * the emitted code.  The printed arithmetic is the DAG's, operand for
  * operand (a + (-b) prints a - b, which IEEE gives the same result), so
  * compiled kernels reproduce fm_ex_eval bit for bit (without contraction).
+ *
+ * Out of memory is sticky, as in the expression pool: an allocation that
+ * fails sets plan.oom, the pass that needed it stops, and emit_plan_build
+ * reports the failure once through fm_error.
  */
 #include <limits.h>
 #include <math.h>
@@ -35,15 +39,21 @@ enum { INLINE_MAX = 12 };                 /* operators per inlined text */
 
 //---- helpers ----
 
-// exit on exhaustion, as the expression pool does
-void *emit_xcalloc(size_t n, size_t size)
+// calloc that records exhaustion in the plan; NULL then
+static void *plan_calloc(plan *p, size_t n, size_t size)
 {
-    void *p = calloc(n ? n : 1, size);
-    if (!p) {
-        fprintf(stderr, "flexmill: out of memory (emitter)\n");
-        abort();
-    }
-    return p;
+    void *q = calloc(n ? n : 1, size);
+    if (!q)
+        p->oom = 1;
+    return q;
+}
+
+void *emit_calloc(size_t n, size_t size, fm_error *err)
+{
+    void *q = calloc(n ? n : 1, size);
+    if (!q)
+        fm_error_set(err, FM_FAIL, "out of memory (emitter)");
+    return q;
 }
 
 // 1 for constants and variables
@@ -82,7 +92,8 @@ void emit_plan_free(plan *p)
 
 //---- passes 1-2: uses and materialization ----
 
-// mark what the outputs need and count references; 0, or -1 on qdd
+// mark what the outputs need and count references; FM_OK, or FM_BADINPUT
+// on qdd
 static int plan_uses(plan *p, const fm_ex *ex, int n)
 {
     const fm_expool *x = p->x;
@@ -93,7 +104,7 @@ static int plan_uses(plan *p, const fm_ex *ex, int n)
             continue;
         const fm_exnode *d = fm_ex_node(x, i);
         if (d->op == FM_EX_QDD)
-            return -1; // kernels take no accelerations
+            return FM_BADINPUT; // kernels take no accelerations
         if (d->a >= 0)
             p->need[d->a] = 1;
         if (d->b >= 0)
@@ -106,7 +117,7 @@ static int plan_uses(plan *p, const fm_ex *ex, int n)
     }
     for (int k = 0; k < n; k++)
         p->uses[resolve(x, ex[k])]++;
-    return 0;
+    return FM_OK;
 }
 
 // operators an operand adds to its user's text when inlined
@@ -137,7 +148,9 @@ static void plan_materialize(plan *p)
 // partner[] links sin(x) and cos(x) when a function needs both
 static void plan_partners(plan *p)
 {
-    int32_t *sin_of = emit_xcalloc(p->top, sizeof *sin_of);
+    int32_t *sin_of = plan_calloc(p, p->top, sizeof *sin_of);
+    if (!sin_of)
+        return;
     for (int i = 0; i < p->top; i++)
         sin_of[i] = -1;
     for (fm_ex i = 0; i < p->top; i++)
@@ -157,12 +170,14 @@ static void plan_partners(plan *p)
 static void add_stmt(plan *p, fm_ex node, int out)
 {
     if (p->ns == p->nstmt_cap) {
-        p->nstmt_cap = p->nstmt_cap ? 2 * p->nstmt_cap : 256;
-        p->s = realloc(p->s, p->nstmt_cap * sizeof *p->s);
-        if (!p->s) {
-            fprintf(stderr, "flexmill: out of memory (emitter)\n");
-            abort();
+        int cap = p->nstmt_cap ? 2 * p->nstmt_cap : 256;
+        stmt *s = realloc(p->s, cap * sizeof *p->s);
+        if (!s) {
+            p->oom = 1;
+            return;
         }
+        p->s = s;
+        p->nstmt_cap = cap;
     }
     stmt *s = &p->s[p->ns];
     memset(s, 0, sizeof *s);
@@ -200,10 +215,13 @@ static void schedule_from(plan *p, fm_ex root, int32_t **stack, int *cap)
         if (p->mat[r])
             p->st[r] = -2;
         if (n + 3 > *cap) {
+            int32_t *st = realloc(*stack, 2 * *cap * sizeof **stack);
+            if (!st) {
+                p->oom = 1;
+                return;
+            }
+            *stack = st;
             *cap *= 2;
-            *stack = realloc(*stack, *cap * sizeof **stack);
-            if (!*stack)
-                abort();
         }
         (*stack)[n++] = ~r;
         if (d->b >= 0)
@@ -249,8 +267,10 @@ static void plan_slots(plan *p, int max_stmts)
         }
     }
     // holders (used after their chunk) bucketed by the chunk of last use
-    int *start = emit_xcalloc(p->nchunk + 1, sizeof *start);
     int nhold = 0;
+    int *start = plan_calloc(p, p->nchunk + 1, sizeof *start);
+    if (!start)
+        return;
     for (int j = 0; j < p->ns; j++) {
         stmt *s = &p->s[j];
         if (s->out < 0 && p->last[s->node] > s->chunk) {
@@ -263,8 +283,11 @@ static void plan_slots(plan *p, int max_stmts)
         start[c] = acc;
         acc += k;
     }
-    fm_ex *bucket = emit_xcalloc(nhold, sizeof *bucket);
-    int *fill = emit_xcalloc(p->nchunk + 1, sizeof *fill);
+    fm_ex *bucket = plan_calloc(p, nhold, sizeof *bucket);
+    int *fill = plan_calloc(p, p->nchunk + 1, sizeof *fill);
+    int *freel = plan_calloc(p, nhold, sizeof *freel), nfree = 0;
+    if (p->oom)
+        goto done;
     for (int j = 0; j < p->ns; j++) {
         stmt *s = &p->s[j];
         if (s->out < 0 && p->last[s->node] > s->chunk) {
@@ -273,7 +296,6 @@ static void plan_slots(plan *p, int max_stmts)
         }
     }
     // free slots as a stack: deterministic, O(1) per value
-    int *freel = emit_xcalloc(nhold, sizeof *freel), nfree = 0;
     int j = 0;
     for (int c = 0; c < p->nchunk; c++) {
         for (; j < p->ns && p->s[j].chunk == c; j++) {
@@ -284,6 +306,7 @@ static void plan_slots(plan *p, int max_stmts)
         for (int k = start[c]; k < start[c] + fill[c]; k++)
             freel[nfree++] = p->slot[bucket[k]];
     }
+done:
     free(start);
     free(bucket);
     free(fill);
@@ -346,7 +369,9 @@ static int cmp_named(const void *a, const void *b)
 static void plan_names(plan *p)
 {
     const fm_expool *x = p->x;
-    named *idx = emit_xcalloc(p->ns, sizeof *idx);
+    named *idx = plan_calloc(p, p->ns, sizeof *idx);
+    if (!idx)
+        return;
     int n = 0;
     for (int j = 0; j < p->ns; j++) {
         stmt *s = &p->s[j];
@@ -606,7 +631,13 @@ void emit_chunk_begin(plan *p, FILE *f, int c, const char *indent)
 plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
                       int max_stmts, const char *what, fm_error *err)
 {
-    plan *p = emit_xcalloc(1, sizeof *p);
+    if (fm_ex_pool_error(x)) {
+        fm_error_set(err, FM_FAIL, "emit: %s", fm_ex_pool_error(x));
+        return NULL;
+    }
+    plan *p = emit_calloc(1, sizeof *p, err);
+    if (!p)
+        return NULL;
     p->x = x;
     p->out_w = -1;
     for (int k = 0; k < n; k++) {
@@ -620,18 +651,20 @@ plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
             p->top = ex[k] + 1;
     }
     int top = p->top;
-    p->need = emit_xcalloc(top, 1);
-    p->mat = emit_xcalloc(top, 1);
-    p->uses = emit_xcalloc(top, sizeof *p->uses);
-    p->size = emit_xcalloc(top, sizeof *p->size);
-    p->st = emit_xcalloc(top, sizeof *p->st);
-    p->slot = emit_xcalloc(top, sizeof *p->slot);
-    p->last = emit_xcalloc(top, sizeof *p->last);
-    p->partner = emit_xcalloc(top, sizeof *p->partner);
-    p->local = emit_xcalloc(top, sizeof *p->local);
-    p->cstamp = emit_xcalloc(top, sizeof *p->cstamp);
-    p->cnt = emit_xcalloc(top, sizeof *p->cnt);
-    p->seen = emit_xcalloc(top, sizeof *p->seen);
+    p->need = plan_calloc(p, top, 1);
+    p->mat = plan_calloc(p, top, 1);
+    p->uses = plan_calloc(p, top, sizeof *p->uses);
+    p->size = plan_calloc(p, top, sizeof *p->size);
+    p->st = plan_calloc(p, top, sizeof *p->st);
+    p->slot = plan_calloc(p, top, sizeof *p->slot);
+    p->last = plan_calloc(p, top, sizeof *p->last);
+    p->partner = plan_calloc(p, top, sizeof *p->partner);
+    p->local = plan_calloc(p, top, sizeof *p->local);
+    p->cstamp = plan_calloc(p, top, sizeof *p->cstamp);
+    p->cnt = plan_calloc(p, top, sizeof *p->cnt);
+    p->seen = plan_calloc(p, top, sizeof *p->seen);
+    if (p->oom)
+        goto oom;
     for (int i = 0; i < top; i++)
         p->st[i] = p->slot[i] = p->last[i] = p->partner[i] = p->local[i] =
             p->cstamp[i] = -1;
@@ -644,15 +677,22 @@ plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
     plan_materialize(p);
     plan_partners(p);
     int cap = 1024;
-    int32_t *stack = emit_xcalloc(cap, sizeof *stack);
-    for (int k = 0; k < n; k++) {
+    int32_t *stack = plan_calloc(p, cap, sizeof *stack);
+    for (int k = 0; k < n && !p->oom; k++) {
         schedule_from(p, ex[k], &stack, &cap);
         add_stmt(p, ex[k], k);
     }
     free(stack);
-    plan_slots(p, max_stmts);
-    plan_names(p);
-    return p;
+    if (!p->oom)
+        plan_slots(p, max_stmts);
+    if (!p->oom)
+        plan_names(p);
+    if (!p->oom)
+        return p;
+oom:
+    fm_error_set(err, FM_FAIL, "emit: out of memory planning %s", what);
+    emit_plan_free(p);
+    return NULL;
 }
 
 // "mass[3][5]", "tcp_pose[4]": an entry in the layout of its quantity

@@ -36,12 +36,17 @@ typedef struct fm_code {
 
 typedef struct fm_emit_opts {
     int max_stmts;                /* per chunk; 0 = default (200)           */
+    int expanded;                 /* M entry by entry even where fm_dyn has
+                                     its loop form (crb_*): libtcc runs
+                                     straight-line code faster than loops */
 } fm_emit_opts;
 
 /* print, as C statements like the generated code, everything one output
  * entry depends on, then the entry itself (`flexmill inspect`) */
 int fm_emit_entry(const fm_dyn *d, enum fm_quantity q, int index, FILE *f);
 
+/* the C of every kernel of d; t (may be NULL) names the DOFs and
+ * parameters in the comments; opts may be NULL (the defaults) */
 int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
             const fm_emit_opts *opts, fm_code *out, fm_error *err);
 void fm_code_free(fm_code *c);
@@ -50,13 +55,5 @@ void fm_code_free(fm_code *c);
  * the rigid (rigid = 1) model; prefix is t->name or t->name + "_rigid" */
 int fm_generate(const fm_topo *t, int rigid, const fm_emit_opts *opts,
                 fm_code *out, fm_error *err);
-
-/* fm_emit and fm_generate with M entry by entry even where fm_dyn has its
- * loop form (crb_*): libtcc runs straight-line code faster than loops */
-int fm_emit_expanded(const fm_topo *t, const fm_dyn *d, const char *prefix,
-                     const fm_emit_opts *opts, fm_code *out, fm_error *err);
-int fm_generate_expanded(const fm_topo *t, int rigid,
-                         const fm_emit_opts *opts, fm_code *out,
-                         fm_error *err);
 
 #endif

@@ -1,5 +1,6 @@
 /* emit_file.c: the generated files: one kernel per quantity (chunks and
  * the public function), the opening comment, the templates, fm_emit */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -48,25 +49,35 @@ typedef struct membuf {
     FILE *f;
 } membuf;
 
-// a stream that writes into memory
+// a stream that writes into memory; NULL when out of memory
 static FILE *mb_open(membuf *m)
 {
     m->text = NULL;
     m->len = 0;
     m->f = open_memstream(&m->text, &m->len);
-    if (!m->f) {
-        fprintf(stderr, "flexmill: out of memory (emitter)\n");
-        abort();
-    }
     return m->f;
 }
 
-// close the stream; the text stays (free it)
+// close the stream; the text stays (free it).  NULL, the text freed, if
+// the stream never opened or ran out of memory on the way
 static char *mb_close(membuf *m)
 {
-    fclose(m->f);
+    if (!m->f)
+        return NULL;
+    int bad = ferror(m->f);
+    bad |= fclose(m->f) != 0;
     m->f = NULL;
+    if (bad) {
+        free(m->text);
+        m->text = NULL;
+    }
     return m->text;
+}
+
+static int oom(fm_error *err, const char *what)
+{
+    fm_error_set(err, FM_FAIL, "emit: out of memory writing %s", what);
+    return FM_FAIL;
 }
 
 typedef struct fn_stats {
@@ -217,31 +228,43 @@ static int put_kernel(FILE *f, const fm_dyn *d, const kspec *ks,
     char name[FM_NAME_MAX + 48];
     snprintf(name, sizeof name, "%s_%s", prefix, ks->name);
     // bodies first: the op counts go into the comment above them
-    membuf *body = emit_xcalloc(p->nchunk ? p->nchunk : 1, sizeof *body);
-    unsigned *used = emit_xcalloc(p->nchunk ? p->nchunk : 1, sizeof *used);
-    for (int c = 0, j = 0; c < p->nchunk; c++) {
+    membuf *body = emit_calloc(p->nchunk ? p->nchunk : 1, sizeof *body, err);
+    unsigned *used = emit_calloc(p->nchunk ? p->nchunk : 1, sizeof *used,
+                                 err);
+    int nomem = !body || !used;
+    for (int c = 0, j = 0; c < p->nchunk && !nomem; c++) {
         FILE *b = mb_open(&body[c]);
+        if (!b) {
+            nomem = 1;
+            break;
+        }
         p->used = 0;
         emit_chunk_begin(p, b, c, "    ");
         for (; j < p->ns && p->s[j].chunk == c; j++)
             emit_put_stmt(p, b, &p->s[j], "    ", NULL);
         used[c] = p->used;
-        mb_close(&body[c]);
+        nomem = !mb_close(&body[c]);
     }
-    if (p->bad) {
-        fm_error_set(err, FM_FAIL, "emit: %s has a non-finite constant "
-                     "(a model value overflows)", name);
-        for (int c = 0; c < p->nchunk; c++)
+    membuf loop = {0};
+    if (crb && !nomem && !p->bad) {
+        FILE *lf = mb_open(&loop);
+        if (lf)
+            put_crb_loop(lf, d, p->out_w, &p->ops);
+        nomem = !mb_close(&loop);
+    }
+    if (nomem || p->bad) {
+        if (nomem)
+            oom(err, name);
+        else
+            fm_error_set(err, FM_FAIL, "emit: %s has a non-finite constant "
+                         "(a model value overflows)", name);
+        for (int c = 0; body && c < p->nchunk; c++)
             free(body[c].text);
         free(body);
         free(used);
+        free(loop.text);
         emit_plan_free(p);
         return FM_FAIL;
-    }
-    membuf loop = {0};
-    if (crb) {
-        put_crb_loop(mb_open(&loop), d, p->out_w, &p->ops);
-        mb_close(&loop);
     }
     st->nstmt = p->ns;
     st->nchunk = p->nchunk;
@@ -307,8 +330,13 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
     fm_ex *ex = NULL;
     int *map = NULL;
     if (crb) {
-        ex = emit_xcalloc(12 * d->ndof, sizeof *ex);
-        map = emit_xcalloc(12 * d->ndof, sizeof *map);
+        ex = emit_calloc(12 * d->ndof, sizeof *ex, err);
+        map = emit_calloc(12 * d->ndof, sizeof *map, err);
+        if (!ex || !map) {
+            free(ex);
+            free(map);
+            return FM_FAIL;
+        }
         crb_exprs(d, ex, map);
         ks.ex = ex;
         ks.nex = 12 * d->ndof;
@@ -328,8 +356,13 @@ static int put_mass_h(FILE *f, const fm_dyn *d, const char *prefix,
 {
     int n = d->ndof, crb = use_crb(d, expanded);
     int nm = crb ? 12 * n : d->nout[FM_MASS], nh = d->nout[FM_H];
-    fm_ex *ex = emit_xcalloc(nm + nh, sizeof *ex);
-    int *map = emit_xcalloc(nm + nh, sizeof *map);
+    fm_ex *ex = emit_calloc(nm + nh, sizeof *ex, err);
+    int *map = emit_calloc(nm + nh, sizeof *map, err);
+    if (!ex || !map) {
+        free(ex);
+        free(map);
+        return FM_FAIL;
+    }
     // M's expressions first (S and F into w as for M, or M's entries into
     // out), then h into out after M: measured faster under gcc than h
     // first (4.0 against 4.4 us on chain40)
@@ -368,7 +401,73 @@ static const char *param_kind_name(enum fm_param_kind k)
     case FM_PARAM_STIFFNESS: return "stiffness";
     case FM_PARAM_DAMPING: return "damping";
     case FM_PARAM_MASS: return "mass";
+    case FM_PARAM_JOINT_DAMPING: return "joint damping, not in the kernels";
+    case FM_PARAM_FRICTION: return "joint friction, not in the kernels";
     default: return "other";
+    }
+}
+
+// v in the fewest digits that read back exactly, or "-" when absent
+static void limit_text(char *buf, size_t size, int has, double v)
+{
+    if (!has) {
+        snprintf(buf, size, "-");
+        return;
+    }
+    for (int prec = 6; prec <= 17; prec++) {
+        snprintf(buf, size, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v)
+            break;
+    }
+}
+
+// the mimic joints: moving joints whose value follows a DOF's
+static void put_mimics(FILE *f, const fm_topo *t)
+{
+    for (int b = 0; b < t->nbody; b++) {
+        const fm_body *y = &t->body[b];
+        if (!y->mimic || y->joint == FM_JOINT_FIXED)
+            continue;
+        fprintf(f, " *   mimic\t%-16s %-9s = %.10g q[%d] %s %.10g "
+                   "(no DOF: follows %s)\n", y->name,
+                y->joint == FM_JOINT_REVOLUTE ? "revolute" : "prismatic",
+                y->mimic_mult, fm_topo_dof_of_body(t, y->mimic_of),
+                y->mimic_off < 0 ? "-" : "+", fabs(y->mimic_off),
+                t->body[y->mimic_of].name);
+    }
+}
+
+// 1 if some DOF has a limit: then the header has the table and the arrays
+static int has_limits(const fm_topo *t)
+{
+    for (int b = 0; t && b < t->nbody; b++)
+        if (fm_body_is_dof(&t->body[b]) && t->body[b].limits)
+            return 1;
+    return 0;
+}
+
+// the joint limits as a table in the opening comment
+static void put_limit_table(FILE *f, const fm_topo *t, const char *prefix)
+{
+    if (!has_limits(t))
+        return;
+    fprintf(f, " * joint limits (rad or m, rad/s or m/s, N.m or N; '-' none), "
+               "also the arrays\n * %s_q_lo, _q_hi, _qd_max, _tau_max "
+               "(-INFINITY or INFINITY where none):\n", prefix);
+    fprintf(f, " *   %-6s %-16s %12s %12s %12s %12s\n", "", "", "lower",
+            "upper", "velocity", "effort");
+    for (int b = 0, i = 0; b < t->nbody; b++) {
+        const fm_body *y = &t->body[b];
+        if (!fm_body_is_dof(y))
+            continue;
+        char lo[32], hi[32], v[32], e[32], q[16];
+        limit_text(lo, sizeof lo, y->limits & FM_LIMIT_POS, y->q_lo);
+        limit_text(hi, sizeof hi, y->limits & FM_LIMIT_POS, y->q_hi);
+        limit_text(v, sizeof v, y->limits & FM_LIMIT_VEL, y->qd_max);
+        limit_text(e, sizeof e, y->limits & FM_LIMIT_EFFORT, y->tau_max);
+        snprintf(q, sizeof q, "q[%d]", i++);
+        fprintf(f, " *   %-6s %-16s %12s %12s %12s %12s\n", q, y->name, lo,
+                hi, v, e);
     }
 }
 
@@ -386,7 +485,7 @@ static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
     if (t) {
         int nact = 0, ndof = 0;
         for (int b = 0; b < t->nbody; b++)
-            if (t->body[b].joint != FM_JOINT_FIXED) {
+            if (fm_body_is_dof(&t->body[b])) {
                 ndof++;
                 nact += t->body[b].actuated;
             }
@@ -394,7 +493,7 @@ static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
                 nact, ndof - nact);
         for (int b = 0, i = 0; b < t->nbody; b++) {
             const fm_body *bd = &t->body[b];
-            if (bd->joint == FM_JOINT_FIXED)
+            if (!fm_body_is_dof(bd))
                 continue;
             fprintf(f, " *   q[%d]\t%-16s %-9s ", i++, bd->name,
                     bd->joint == FM_JOINT_REVOLUTE ? "revolute" : "prismatic");
@@ -407,6 +506,8 @@ static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
                             ? t->param[bd->d_param].name : "-",
                         bd->flex == FM_FLEX_LINK ? "link" : "joint");
         }
+        put_mimics(f, t);
+        put_limit_table(f, t, prefix);
         fprintf(f, " * parameters p[], with their defaults:\n");
         for (int i = 0; i < t->nparam; i++)
             fprintf(f, " *   p[%d]\t%-16s = %.10g (%s)\n", i, t->param[i].name,
@@ -469,6 +570,135 @@ static int expand(FILE *f, const char *tname, const char *const (*kv)[2],
     return FM_OK;
 }
 
+//---- model data ----
+
+/* A program that links the generated code statically needs what the model
+ * file said beside the kernels: the parameters' defaults and names, the
+ * DOF names and which DOFs are actuated.  Arrays in the .c, declared in
+ * the .h; a zero-length array is not C, so an empty one gets one unused
+ * entry (the sizes are the _NPARAM and _NDOF macros). */
+
+// the body of DOF i, or NULL without a topology
+static const fm_body *dof_body(const fm_topo *t, int i)
+{
+    for (int b = 0; t && b < t->nbody; b++)
+        if (fm_topo_dof_of_body(t, b) == i)
+            return &t->body[b];
+    return NULL;
+}
+
+// actuated DOFs of the variant
+static int count_actuated(const fm_topo *t, const fm_dyn *d)
+{
+    int n = 0;
+    for (int i = 0; i < d->ndof; i++) {
+        const fm_body *b = dof_body(t, i);
+        n += !b || b->actuated;
+    }
+    return n;
+}
+
+// the declarations, for the .h
+static void put_data_decls(FILE *f, const char *prefix)
+{
+    fprintf(f, "/* the model's data, for programs that link this code: "
+               "parameter defaults\n * (the model file's values) and "
+               "names, %s_NPARAM each; DOF names and\n * 1 (actuated) or 0 "
+               "(unactuated: a spring and a damper), %s_NDOF each */\n",
+            prefix, prefix);
+    fprintf(f, "extern const double %s_param_default[];\n"
+               "extern const char *const %s_param_name[];\n"
+               "extern const char *const %s_dof_name[];\n"
+               "extern const int %s_dof_actuated[];\n",
+            prefix, prefix, prefix, prefix);
+}
+
+// the definitions, for the .c
+static void put_data(FILE *f, const fm_topo *t, const fm_dyn *d,
+                     const char *prefix)
+{
+    int np = t ? t->nparam : 0, nd = d->ndof;
+    fputs("\n//---- model data (declared in the header) ----\n\n", f);
+    fprintf(f, "const double %s_param_default[%d] = {", prefix, np ? np : 1);
+    for (int i = 0; i < np; i++) {
+        char buf[40];
+        double v = t->param[i].value;
+        for (int prec = 15; prec <= 17; prec++) {
+            snprintf(buf, sizeof buf, "%.*g", prec, v);
+            if (strtod(buf, NULL) == v)
+                break;
+        }
+        fprintf(f, "%s\n    %s /* %s */", i ? "," : "", buf, t->param[i].name);
+    }
+    fputs(np ? "\n};\n" : "0 /* no parameters */};\n", f);
+    fprintf(f, "const char *const %s_param_name[%d] = {", prefix, np ? np : 1);
+    for (int i = 0; i < np; i++)
+        fprintf(f, "%s\"%s\"", i ? ", " : "", t->param[i].name);
+    fputs(np ? "};\n" : "\"\" /* no parameters */};\n", f);
+    fprintf(f, "const char *const %s_dof_name[%d] = {", prefix, nd ? nd : 1);
+    for (int i = 0; i < nd; i++) {
+        const fm_body *b = dof_body(t, i);
+        fprintf(f, "%s\"", i ? ", " : "");
+        if (b)
+            fputs(b->name, f);
+        else
+            fprintf(f, "q%d", i);
+        fputc('"', f);
+    }
+    fputs(nd ? "};\n" : "\"\" /* no DOF */};\n", f);
+    fprintf(f, "const int %s_dof_actuated[%d] = {", prefix, nd ? nd : 1);
+    for (int i = 0; i < nd; i++) {
+        const fm_body *b = dof_body(t, i);
+        fprintf(f, "%s%d", i ? ", " : "", !b || b->actuated);
+    }
+    fputs(nd ? "};\n" : "0 /* no DOF */};\n", f);
+}
+
+// the limit arrays' declarations, for the .h (models with limits)
+static void put_limit_decls(FILE *f, const fm_topo *t, const char *prefix)
+{
+    if (!has_limits(t))
+        return;
+    fprintf(f, "/* joint limits of each DOF, %s_NDOF each (the table above): "
+               "position\n * lower and upper, velocity and effort; -INFINITY "
+               "or INFINITY where\n * there is none */\n", prefix);
+    fprintf(f, "extern const double %s_q_lo[], %s_q_hi[], %s_qd_max[], "
+               "%s_tau_max[];\n", prefix, prefix, prefix, prefix);
+}
+
+// one limit array: field k of every DOF (0 lower, 1 upper, 2 velocity,
+// 3 effort)
+static void put_limit_array(FILE *f, const fm_topo *t, const fm_dyn *d,
+                            const char *prefix, int k)
+{
+    static const char *const name[4] = {"q_lo", "q_hi", "qd_max", "tau_max"};
+    static const unsigned bit[4] = {FM_LIMIT_POS, FM_LIMIT_POS, FM_LIMIT_VEL,
+                                    FM_LIMIT_EFFORT};
+    fprintf(f, "const double %s_%s[%d] = {", prefix, name[k],
+            d->ndof ? d->ndof : 1);
+    for (int i = 0; i < d->ndof; i++) {
+        const fm_body *y = dof_body(t, i);
+        const double v[4] = {y->q_lo, y->q_hi, y->qd_max, y->tau_max};
+        char buf[40];
+        if (y->limits & bit[k])
+            limit_text(buf, sizeof buf, 1, v[k]);
+        else
+            snprintf(buf, sizeof buf, "%s", k == 0 ? "-INFINITY" : "INFINITY");
+        fprintf(f, "%s%s", i ? ", " : "", buf);
+    }
+    fputs("};\n", f);
+}
+
+// the limit arrays, for the .c (models with limits)
+static void put_limits(FILE *f, const fm_topo *t, const fm_dyn *d,
+                       const char *prefix)
+{
+    if (!has_limits(t))
+        return;
+    for (int k = 0; k < 4; k++)
+        put_limit_array(f, t, d, prefix, k);
+}
+
 //---- entry points ----
 
 // release the sources of generated code
@@ -506,15 +736,19 @@ static int check_names(const fm_topo *t, const char *prefix, fm_error *err)
 }
 
 // the .c and .h text of all kernels of one model variant; M as a loop
-// where d has the form for it, unless expanded
-static int emit_model(const fm_topo *t, const fm_dyn *d, const char *prefix,
-                      const fm_emit_opts *opts, int expanded, fm_code *out,
-                      fm_error *err)
+// where d has the form for it, unless opts->expanded
+int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
+            const fm_emit_opts *opts, fm_code *out, fm_error *err)
 {
     memset(out, 0, sizeof *out);
     if (check_names(t, prefix, err))
         return FM_FAIL;
+    if (fm_ex_pool_error(d->pool)) {
+        fm_error_set(err, FM_FAIL, "emit: %s", fm_ex_pool_error(d->pool));
+        return FM_FAIL;
+    }
     int max_stmts = opts && opts->max_stmts > 0 ? opts->max_stmts : 200;
+    int expanded = opts && opts->expanded;
     snprintf(out->prefix, sizeof out->prefix, "%s", prefix);
     out->ndof = d->ndof;
     out->nbody = d->nbody;
@@ -523,6 +757,8 @@ static int emit_model(const fm_topo *t, const fm_dyn *d, const char *prefix,
     memset(st, 0, sizeof st);
     membuf body;
     FILE *bf = mb_open(&body);
+    if (!bf)
+        return oom(err, prefix);
     for (int k = 0; k < FM_NQUANT; k++)
         if (put_function(bf, d, k, prefix, max_stmts,
                          expanded, &st[k], err)) {
@@ -535,7 +771,8 @@ static int emit_model(const fm_topo *t, const fm_dyn *d, const char *prefix,
         free(mb_close(&body));
         return FM_FAIL;
     }
-    mb_close(&body);
+    if (!mb_close(&body))
+        return oom(err, prefix);
     out->ops_mass_h = fused.ops;
     out->nstmt_mass_h = fused.nstmt;
     out->nchunk_mass_h = fused.nchunk;
@@ -551,29 +788,44 @@ static int emit_model(const fm_topo *t, const fm_dyn *d, const char *prefix,
     }
 
     // the header: sizes, parameter indices, declarations
-    membuf defs, decls, hc, hh;
+    membuf defs = {0}, decls = {0}, hc = {0}, hh = {0}, c = {0}, h = {0};
     FILE *f = mb_open(&defs);
-    fprintf(f, "#define %s_NDOF %d\n#define %s_NBODY %d\n#define %s_NWORK %d\n"
-               "#define %s_NPARAM %d\n", prefix, d->ndof, prefix, d->nbody,
-            prefix, out->nwork, prefix, t ? t->nparam : 0);
-    for (int k = 0; k < FM_NQUANT; k++)
-        fprintf(f, "#define %s_NOUT_%s %d\n", prefix, fm_quantity_name[k],
-                d->nout[k]);
-    fprintf(f, "#define %s_NOUT_mass_h %d\n", prefix,
-            d->nout[FM_MASS] + d->nout[FM_H]);
-    for (int i = 0; t && i < t->nparam; i++)
-        fprintf(f, "#define %s_P_%s %d\n", prefix, t->param[i].name, i);
-    mb_close(&defs);
-    f = mb_open(&decls);
-    for (int k = 0; k < FM_NQUANT; k++)
-        fprintf(f, "/* %s */\nvoid %s_%s(const double *q, const double *qd, "
-                   "const double *p,\n    double *out, double *w);\n",
-                quantity_doc[k], prefix, fm_quantity_name[k]);
-    fprintf(f, "/* M then h in one call, out = [M | h]: what they share is "
-               "computed once */\nvoid %s_mass_h(const double *q, const "
-               "double *qd, const double *p,\n    double *out, double *w);\n",
-            prefix);
-    mb_close(&decls);
+    if (f) {
+        fprintf(f, "#define %s_NDOF %d\n#define %s_NBODY %d\n"
+                   "#define %s_NWORK %d\n#define %s_NPARAM %d\n", prefix,
+                d->ndof, prefix, d->nbody, prefix, out->nwork, prefix,
+                t ? t->nparam : 0);
+        fprintf(f, "#define %s_NACT %d\n", prefix, count_actuated(t, d));
+        for (int k = 0; k < FM_NQUANT; k++)
+            fprintf(f, "#define %s_NOUT_%s %d\n", prefix, fm_quantity_name[k],
+                    d->nout[k]);
+        fprintf(f, "#define %s_NOUT_mass_h %d\n", prefix,
+                d->nout[FM_MASS] + d->nout[FM_H]);
+        for (int i = 0; t && i < t->nparam; i++)
+            fprintf(f, "#define %s_P_%s %d\n", prefix, t->param[i].name, i);
+    }
+    int rc = mb_close(&defs) ? FM_OK : oom(err, prefix);
+    if (!rc && (f = mb_open(&decls))) {
+        for (int k = 0; k < FM_NQUANT; k++)
+            fprintf(f, "/* %s */\nvoid %s_%s(const double *q, const double "
+                       "*qd, const double *p,\n    double *out, double *w);\n",
+                    quantity_doc[k], prefix, fm_quantity_name[k]);
+        fprintf(f, "/* M then h in one call, out = [M | h]: what they share "
+                   "is computed once */\nvoid %s_mass_h(const double *q, "
+                   "const double *qd, const double *p,\n    double *out, "
+                   "double *w);\n", prefix);
+        put_data_decls(f, prefix);
+        put_limit_decls(f, t, prefix);
+    }
+    if (!rc && !mb_close(&decls))
+        rc = oom(err, prefix);
+    membuf data = {0};
+    if (!rc && (f = mb_open(&data))) {
+        put_data(f, t, d, prefix);
+        put_limits(f, t, d, prefix);
+    }
+    if (!rc && !mb_close(&data))
+        rc = oom(err, prefix);
     char cname[FM_NAME_MAX + 16], hname[FM_NAME_MAX + 16], guard[FM_NAME_MAX + 16];
     snprintf(cname, sizeof cname, "%s.c", prefix);
     snprintf(hname, sizeof hname, "%s.h", prefix);
@@ -581,26 +833,38 @@ static int emit_model(const fm_topo *t, const fm_dyn *d, const char *prefix,
     for (char *g = guard; *g; g++)
         if (*g >= 'a' && *g <= 'z')
             *g -= 32;
-    put_header(mb_open(&hc), t, d, prefix, cname, st, &fused, out->nwork);
-    mb_close(&hc);
-    put_header(mb_open(&hh), t, d, prefix, hname, st, &fused, out->nwork);
-    mb_close(&hh);
+    if (!rc && (f = mb_open(&hc)))
+        put_header(f, t, d, prefix, cname, st, &fused, out->nwork);
+    if (!rc && !mb_close(&hc))
+        rc = oom(err, prefix);
+    if (!rc && (f = mb_open(&hh)))
+        put_header(f, t, d, prefix, hname, st, &fused, out->nwork);
+    if (!rc && !mb_close(&hh))
+        rc = oom(err, prefix);
 
     const char *const ckv[][2] = {
-        {"HEADER", hc.text}, {"PREFIX", prefix}, {"BODY", body.text}};
+        {"HEADER", hc.text}, {"PREFIX", prefix}, {"DATA", data.text},
+        {"BODY", body.text}};
     const char *const hkv[][2] = {
         {"HEADER", hh.text}, {"PREFIX", prefix}, {"GUARD", guard},
         {"DEFINES", defs.text}, {"DECLS", decls.text}};
-    membuf c = {0}, h = {0};
-    int rc = expand(mb_open(&c), "model.c.in", ckv, 3, err);
-    mb_close(&c);
     if (!rc) {
-        rc = expand(mb_open(&h), "model.h.in", hkv, 5, err);
-        mb_close(&h);
+        rc = (f = mb_open(&c)) ? expand(f, "model.c.in", ckv,
+                                              (int)(sizeof ckv / sizeof *ckv), err)
+                               : oom(err, cname);
+        if (!mb_close(&c) && !rc)
+            rc = oom(err, cname);
+    }
+    if (!rc) {
+        rc = (f = mb_open(&h)) ? expand(f, "model.h.in", hkv, 5, err)
+                               : oom(err, hname);
+        if (!mb_close(&h) && !rc)
+            rc = oom(err, hname);
     }
     free(body.text);
     free(defs.text);
     free(decls.text);
+    free(data.text);
     free(hc.text);
     free(hh.text);
     out->c_src = c.text;
@@ -610,16 +874,4 @@ static int emit_model(const fm_topo *t, const fm_dyn *d, const char *prefix,
         return FM_FAIL;
     }
     return FM_OK;
-}
-
-int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
-            const fm_emit_opts *opts, fm_code *out, fm_error *err)
-{
-    return emit_model(t, d, prefix, opts, 0, out, err);
-}
-
-int fm_emit_expanded(const fm_topo *t, const fm_dyn *d, const char *prefix,
-                     const fm_emit_opts *opts, fm_code *out, fm_error *err)
-{
-    return emit_model(t, d, prefix, opts, 1, out, err);
 }

@@ -5,8 +5,8 @@
 #include "generator/emit.h"
 
 // topology -> formulation -> code, for the flexible or the rigid model
-static int generate(const fm_topo *t, int rigid, const fm_emit_opts *opts,
-                    int expanded, fm_code *out, fm_error *err)
+int fm_generate(const fm_topo *t, int rigid, const fm_emit_opts *opts,
+                fm_code *out, fm_error *err)
 {
     fm_topo r;
     fm_dyn d;
@@ -21,23 +21,9 @@ static int generate(const fm_topo *t, int rigid, const fm_emit_opts *opts,
     const fm_topo *src = rigid ? &r : t;
     int rc = fm_dyn_build(src, &d, err);
     if (rc == FM_OK)
-        rc = expanded ? fm_emit_expanded(src, &d, prefix, opts, out, err)
-                      : fm_emit(src, &d, prefix, opts, out, err);
+        rc = fm_emit(src, &d, prefix, opts, out, err);
     fm_dyn_free(&d);
     if (rigid)
         fm_topo_free(&r);
     return rc ? FM_FAIL : FM_OK;
-}
-
-int fm_generate(const fm_topo *t, int rigid, const fm_emit_opts *opts,
-                fm_code *out, fm_error *err)
-{
-    return generate(t, rigid, opts, 0, out, err);
-}
-
-int fm_generate_expanded(const fm_topo *t, int rigid,
-                         const fm_emit_opts *opts, fm_code *out,
-                         fm_error *err)
-{
-    return generate(t, rigid, opts, 1, out, err);
 }

@@ -44,6 +44,7 @@ typedef struct plan {
     fm_ops ops;
     unsigned used;            /* USE_* of the chunk being printed        */
     int bad;                  /* a constant C cannot spell (inf, nan)    */
+    int oom;                  /* an allocation failed (sticky)           */
 } plan;
 
 /* plan the function computing ex[0..n-1]; NULL and err on failure */
@@ -57,7 +58,7 @@ void emit_put_stmt(plan *p, FILE *f, const stmt *s, const char *indent,
 /* start printing chunk c: count its references and load the values of
  * earlier chunks that it uses more than once into named locals */
 void emit_chunk_begin(plan *p, FILE *f, int c, const char *indent);
-/* exit on exhaustion */
-void *emit_xcalloc(size_t n, size_t size);
+/* calloc, or NULL and err (FM_FAIL) when out of memory */
+void *emit_calloc(size_t n, size_t size, fm_error *err);
 
 #endif

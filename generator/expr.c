@@ -14,6 +14,14 @@
  *    constant, ADD never holds two NEG operands, so -x*y and x*(-y) meet;
  *  - constants are folded, chains c1*(c2*x) and c1+(c2+x) collapse;
  *  - -0.0 is stored as 0.0, so a constant's bits identify it.
+ *
+ * Failure is sticky: when memory runs out (or a caller asks for an
+ * impossible variable) the pool records why, and from then on every
+ * constructor returns node 0 without allocating.  The DAG stays well
+ * formed, so the formulations run to their end unchanged, and the API
+ * boundary (fm_dyn_build, the emitter) checks fm_ex_pool_error once.  Node
+ * 0 always exists by then: the node array is allocated with the pool, and
+ * failures need a node to be built (or make one, fail_with).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -37,6 +45,7 @@ struct fm_expool {
     uint32_t gen;
     fm_ex *stack, *list;
     int stackcap, listcap;
+    const char *error;  /* why the pool failed (static text), or NULL     */
 };
 
 //---- pool ----
@@ -48,9 +57,12 @@ fm_expool *fm_ex_pool_new(void)
     if (!x)
         return NULL;
     x->tcap = 1024;
+    x->cap = 1024;
     x->table = malloc(x->tcap * sizeof *x->table);
-    if (!x->table) {
-        free(x);
+    x->node = malloc(x->cap * sizeof *x->node);
+    x->hint = malloc(x->cap * sizeof *x->hint);
+    if (!x->table || !x->node || !x->hint) {
+        fm_ex_pool_free(x);
         return NULL;
     }
     memset(x->table, 0xff, x->tcap * sizeof *x->table);
@@ -85,16 +97,35 @@ const fm_exnode *fm_ex_node(const fm_expool *x, fm_ex e)
     return (e >= 0 && e < x->n) ? &x->node[e] : NULL;
 }
 
-// exit on exhaustion: the generator cannot continue without its DAG, and
-// threading an out-of-memory state through every constructor would make
-// the formulations unreadable
-static void *xrealloc(void *p, size_t size)
+// why the pool failed, or NULL
+const char *fm_ex_pool_error(const fm_expool *x)
+{
+    return x->error;
+}
+
+// record the first failure; the node to return in place of a result
+static fm_ex fail_with(fm_expool *x, const char *why)
+{
+    if (!x->error)
+        x->error = why;
+    if (x->n == 0) { // node 0 must exist: the array was allocated with x
+        x->node[0] = (fm_exnode){FM_EX_CONST, -1, -1, -1, 0};
+        x->hint[0] = -1;
+        x->n = 1;
+    }
+    return 0;
+}
+
+static const char oom[] = "out of memory (expression pool)";
+
+// realloc that records exhaustion in x and keeps p on failure; NULL then.
+// Threading an out-of-memory state through every constructor would make
+// the formulations unreadable: the failure is sticky instead
+static void *xrealloc(fm_expool *x, void *p, size_t size)
 {
     void *q = realloc(p, size ? size : 1);
-    if (!q) {
-        fprintf(stderr, "flexmill: out of memory (expression pool)\n");
-        abort();
-    }
+    if (!q)
+        fail_with(x, oom);
     return q;
 }
 
@@ -125,11 +156,14 @@ static uint32_t node_hash(enum fm_exop op, fm_ex a, fm_ex b, int32_t var,
     return (uint32_t)h;
 }
 
-// double the table and reinsert every node
+// double the table and reinsert every node; on failure the old table
+// stays (half full at most: intern never probes forever)
 static void table_grow(fm_expool *x)
 {
     int cap = x->tcap * 2;
-    int32_t *t = xrealloc(NULL, cap * sizeof *t);
+    int32_t *t = xrealloc(x, NULL, cap * sizeof *t);
+    if (!t)
+        return;
     memset(t, 0xff, cap * sizeof *t);
     for (int i = 0; i < x->n; i++) {
         const fm_exnode *d = &x->node[i];
@@ -148,6 +182,8 @@ static void table_grow(fm_expool *x)
 static fm_ex intern(fm_expool *x, enum fm_exop op, fm_ex a, fm_ex b,
                     int32_t var, double value)
 {
+    if (x->error)
+        return 0;
     uint32_t h = node_hash(op, a, b, var, value);
     uint64_t vb = dbits(value);
     int k = h & (x->tcap - 1);
@@ -158,9 +194,16 @@ static fm_ex intern(fm_expool *x, enum fm_exop op, fm_ex a, fm_ex b,
             return x->table[k];
     }
     if (x->n == x->cap) {
-        int cap = x->cap ? 2 * x->cap : 1024;
-        x->node = xrealloc(x->node, cap * sizeof *x->node);
-        x->hint = xrealloc(x->hint, cap * sizeof *x->hint);
+        int cap = 2 * x->cap;
+        fm_exnode *node = xrealloc(x, x->node, cap * sizeof *x->node);
+        if (node)
+            x->node = node;
+        int32_t *hint = node ? xrealloc(x, x->hint, cap * sizeof *x->hint)
+                             : NULL;
+        if (hint)
+            x->hint = hint;
+        if (!node || !hint || cap < 0)
+            return fail_with(x, oom);
         x->cap = cap;
     }
     fm_ex e = x->n++;
@@ -185,11 +228,9 @@ fm_ex fm_ex_const(fm_expool *x, double v)
 // the variable q[i], qd[i], qdd[i] or p[i]
 fm_ex fm_ex_var(fm_expool *x, enum fm_exop kind, int index)
 {
-    if (kind < FM_EX_Q || kind > FM_EX_P || index < 0) {
-        // a generator bug, not bad input: no later pass could cope with it
-        fprintf(stderr, "flexmill: fm_ex_var(kind %d, index %d)\n", kind, index);
-        abort();
-    }
+    if (kind < FM_EX_Q || kind > FM_EX_P || index < 0) // a generator bug
+        return fail_with(x, "internal error: a variable of no kind or with "
+                         "a negative index (fm_ex_var)");
     return intern(x, kind, -1, -1, index, 0);
 }
 
@@ -421,13 +462,20 @@ fm_ex fm_ex_sqrt(fm_expool *x, fm_ex a)
 
 //---- DAG maps: diff, dt, subst ----
 
-// make the scratch arrays cover every node that exists now
-static void scratch_fit(fm_expool *x)
+// make the scratch arrays cover every node that exists now; FM_FAIL (and
+// the pool failed) when out of memory
+static int scratch_fit(fm_expool *x)
 {
     if (x->scap < x->n) {
         int cap = x->cap;
-        x->stamp = xrealloc(x->stamp, cap * sizeof *x->stamp);
-        x->memo = xrealloc(x->memo, cap * sizeof *x->memo);
+        uint32_t *stamp = xrealloc(x, x->stamp, cap * sizeof *x->stamp);
+        if (!stamp)
+            return FM_FAIL;
+        x->stamp = stamp;
+        fm_ex *memo = xrealloc(x, x->memo, cap * sizeof *x->memo);
+        if (!memo)
+            return FM_FAIL;
+        x->memo = memo;
         memset(x->stamp + x->scap, 0, (cap - x->scap) * sizeof *x->stamp);
         x->scap = cap;
     }
@@ -435,16 +483,23 @@ static void scratch_fit(fm_expool *x)
         memset(x->stamp, 0, x->scap * sizeof *x->stamp);
         x->gen = 1;
     }
+    return FM_OK;
 }
 
-// push onto a growable index array
-static void push(fm_ex **v, int *n, int *cap, fm_ex e)
+// push onto a growable index array; FM_FAIL (and the pool failed) when out
+// of memory
+static int push(fm_expool *x, fm_ex **v, int *n, int *cap, fm_ex e)
 {
     if (*n == *cap) {
-        *cap = *cap ? 2 * *cap : 256;
-        *v = xrealloc(*v, *cap * sizeof **v);
+        int c = *cap ? 2 * *cap : 256;
+        fm_ex *w = xrealloc(x, *v, c * sizeof **v);
+        if (!w)
+            return FM_FAIL;
+        *v = w;
+        *cap = c;
     }
     (*v)[(*n)++] = e;
+    return FM_OK;
 }
 
 // qsort order of indices
@@ -455,21 +510,26 @@ static int cmp_ex(const void *a, const void *b)
 }
 
 // the nodes e depends on (itself included), in increasing index order, so
-// that operands come before their users; cost is the size of that set
+// that operands come before their users; cost is the size of that set;
+// -1 when out of memory (the pool failed)
 static int collect(fm_expool *x, fm_ex e)
 {
     int nlist = 0, nstack = 0;
-    scratch_fit(x);
+    if (scratch_fit(x))
+        return -1;
     x->stamp[e] = x->gen;
-    push(&x->stack, &nstack, &x->stackcap, e);
+    if (push(x, &x->stack, &nstack, &x->stackcap, e))
+        return -1;
     while (nstack > 0) {
         fm_ex i = x->stack[--nstack];
-        push(&x->list, &nlist, &x->listcap, i);
+        if (push(x, &x->list, &nlist, &x->listcap, i))
+            return -1;
         fm_ex ops[2] = {x->node[i].a, x->node[i].b};
         for (int k = 0; k < 2; k++)
             if (ops[k] >= 0 && x->stamp[ops[k]] != x->gen) {
                 x->stamp[ops[k]] = x->gen;
-                push(&x->stack, &nstack, &x->stackcap, ops[k]);
+                if (push(x, &x->stack, &nstack, &x->stackcap, ops[k]))
+                    return -1;
             }
     }
     qsort(x->list, nlist, sizeof *x->list, cmp_ex);
@@ -548,9 +608,11 @@ static fm_ex rebuild(fm_expool *x, fm_ex e, fm_ex a, fm_ex b)
 // apply a map to e, each shared node once (memo over the collected set)
 static fm_ex map_apply(fm_expool *x, fm_ex e, const map_spec *m)
 {
-    if (e < 0 || e >= x->n)
-        return e;
+    if (e < 0 || e >= x->n || x->error)
+        return x->error ? 0 : e;
     int n = collect(x, e);
+    if (n < 0)
+        return 0; // the pool failed
     // the list and memo stay valid: new nodes get indices above e and the
     // scratch arrays are only indexed by collected nodes
     for (int k = 0; k < n; k++) {
@@ -626,9 +688,15 @@ void fm_ex_eval_many(const fm_expool *x, const fm_ex *e, int n,
             out[k] = NAN;
         return;
     }
-    double *val = xrealloc(NULL, (top + 1) * sizeof *val);
-    unsigned char *need = xrealloc(NULL, top + 1);
-    memset(need, 0, top + 1);
+    double *val = malloc((top + 1) * sizeof *val);
+    unsigned char *need = calloc(top + 1, 1);
+    if (!val || !need) { // out of memory: no value
+        for (int k = 0; k < n; k++)
+            out[k] = NAN;
+        free(val);
+        free(need);
+        return;
+    }
     for (int k = 0; k < n; k++)
         if (e[k] >= 0 && e[k] <= top)
             need[e[k]] = 1;
@@ -684,7 +752,10 @@ void fm_ex_hint(fm_expool *x, fm_ex e, const char *hint)
         size_t cap = x->caphints ? 2 * x->caphints : 4096;
         while (cap < x->nhints + len)
             cap *= 2;
-        x->hints = xrealloc(x->hints, cap);
+        char *h = xrealloc(x, x->hints, cap);
+        if (!h)
+            return;
+        x->hints = h;
         x->caphints = cap;
     }
     memcpy(x->hints + x->nhints, hint, len);

@@ -42,6 +42,10 @@ typedef struct fm_expool fm_expool;
 
 fm_expool *fm_ex_pool_new(void);
 void fm_ex_pool_free(fm_expool *x);
+/* NULL, or why the pool failed (out of memory, or an impossible variable):
+ * failure is sticky, every constructor then returns node 0, and the pool's
+ * expressions mean nothing; check once after building */
+const char *fm_ex_pool_error(const fm_expool *x);
 int fm_ex_count(const fm_expool *x);                 /* nodes in the pool */
 const fm_exnode *fm_ex_node(const fm_expool *x, fm_ex e);
 

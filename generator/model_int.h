@@ -36,6 +36,23 @@ typedef struct ybody {
     double com[3], inertia[6];
     yaml_node_t *mass_node;
 
+    int inertia_unchecked;      /* inertia: {..., unchecked: true}          */
+
+    /* joint extras: a mimic (the joint follows body mimic_name's joint),
+     * limits (FM_LIMIT_* bits), joint damping and friction */
+    int mimic;
+    char mimic_name[FM_NAME_MAX];
+    double mimic_mult, mimic_off;
+    yaml_node_t *mimic_node;
+    unsigned limits;
+    double q_lo, q_hi, qd_max, tau_max;
+    int has_fv, has_fc;
+    double fv, fc;
+    yaml_node_t *fv_node, *fc_node;
+
+    /* set by the walk: the expanded bodies [first, first + count) */
+    int first, count;
+
     int nseg;                   /* 0: no segments                           */
     int seg_axis;               /* 0 x, 1 y, 2 z of the body frame          */
     double seg_len, seg_k, seg_d;
@@ -67,9 +84,32 @@ int fm_mr_add_param(mreader *r, const char *name, double value,
 /* expand file body b into plain bodies under expanded body `parent` */
 int fm_mr_expand(mreader *r, ybody *b, int parent);
 
-/* inertia checks: 0 if a valid inertia about the CoM (positive definite,
- * principal moments obey the triangle inequality); else -1 and *why */
+/* inertia checks: 0 if a valid inertia about the CoM (positive
+ * semi-definite, principal moments obey the triangle inequality, both
+ * within 1e-12 of the largest moment); else -1 and *why */
 int fm_inertia_check(const double I[6], const char **why);
+/* the same, but positive definite (import-urdf --strict) */
+int fm_inertia_check_pd(const double I[6], const char **why);
+
+/* principal moments e (ascending) and axes (axis k in vec[3k..3k+2]) of a
+ * symmetric I (xx yy zz xy xz yz), by cyclic Jacobi rotations (+ - * /
+ * sqrt only: the same bits everywhere); -1 if not finite */
+int fm_inertia_principal(const double I[6], double e[3], double vec[9]);
+
+/* what an inertia about the CoM is, the principal moments e compared
+ * within tol (an absolute tolerance, the rounding of the values) plus
+ * 1e-12 of the largest moment: OK; ROUNDED: physical, but the smallest
+ * moment is below zero within the tolerance; TRIANGLE: I1 + I2 < I3;
+ * NEGATIVE: a moment below zero beyond the tolerance; BAD: not finite */
+enum { FM_INERTIA_OK, FM_INERTIA_ROUNDED, FM_INERTIA_TRIANGLE,
+       FM_INERTIA_NEGATIVE, FM_INERTIA_BAD };
+int fm_inertia_class(const double I[6], double tol, double e[3]);
+
+/* import-urdf --fix-inertia: in the principal axes, moments below zero
+ * (rounding) become 0, then a largest moment above the sum of the other
+ * two comes down to that sum.  1 if I changed, 0 if not, -1 if not
+ * finite */
+int fm_inertia_fix(double I[6], double tol);
 
 /* the rigid-body split of a link into n segments along unit axis e (the
  * body axis seg_axis) over length len: segment j carries m/n at com_j (body
@@ -84,6 +124,10 @@ int fm_segment_split(double m, const double com[3], const double I[6],
  * row-major, and back */
 void fm_rpy_to_rot(const double rpy[3], double R[9]);
 void fm_rot_to_rpy(const double R[9], double rpy[3]);
+/* fold a joint value v (rad or m) of a revolute or prismatic joint with
+ * unit axis into its origin: the origin of the joint frame moved by v */
+void fm_joint_fold(enum fm_joint type, const double axis[3], double v,
+                   double xyz[3], double rpy[3]);
 /* the joint frame of modified DH (Craig): RotX(alpha) TransX(a) RotZ(theta)
  * TransZ(d), as origin xyz and rpy */
 void fm_mdh_origin(double alpha, double a, double d, double theta,

@@ -56,6 +56,39 @@ void fm_rot_to_rpy(const double R[9], double rpy[3])
         rpy[i] = snap0(snap_angle(rpy[i]));
 }
 
+void fm_joint_fold(enum fm_joint type, const double axis[3], double v,
+                   double xyz[3], double rpy[3])
+{
+    if (v == 0 || type == FM_JOINT_FIXED)
+        return;
+    double R[9];
+    fm_rpy_to_rot(rpy, R);
+    if (type == FM_JOINT_PRISMATIC) {
+        for (int i = 0; i < 3; i++)
+            xyz[i] = snap0(xyz[i] + v * (R[3 * i] * axis[0] +
+                                         R[3 * i + 1] * axis[1] +
+                                         R[3 * i + 2] * axis[2]));
+        return;
+    }
+    // Rodrigues: A = c E + s [a]x + (1 - c) a a^T, then R A
+    double c = cos(v), s = sin(v), k = 1 - c, A[9], B[9];
+    const double *a = axis;
+    A[0] = c + k * a[0] * a[0];
+    A[1] = k * a[0] * a[1] - s * a[2];
+    A[2] = k * a[0] * a[2] + s * a[1];
+    A[3] = k * a[1] * a[0] + s * a[2];
+    A[4] = c + k * a[1] * a[1];
+    A[5] = k * a[1] * a[2] - s * a[0];
+    A[6] = k * a[2] * a[0] - s * a[1];
+    A[7] = k * a[2] * a[1] + s * a[0];
+    A[8] = c + k * a[2] * a[2];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            B[3 * i + j] = R[3 * i] * A[j] + R[3 * i + 1] * A[3 + j] +
+                           R[3 * i + 2] * A[6 + j];
+    fm_rot_to_rpy(B, rpy);
+}
+
 void fm_mdh_origin(double alpha, double a, double d, double theta,
                    double xyz[3], double rpy[3])
 {
@@ -84,7 +117,9 @@ static int psd3(double a, double d, double f, double b, double c, double e,
            d * f - e * e >= -tol * s * s && det >= -tol * s * s * s;
 }
 
-int fm_inertia_check(const double I[6], const char **why)
+// the strict rule (import-urdf --strict): positive definite, triangle
+// inequality within 1e-12, without an eigen-decomposition
+int fm_inertia_check_pd(const double I[6], const char **why)
 {
     double xx = I[0], yy = I[1], zz = I[2], xy = I[3], xz = I[4], yz = I[5];
     for (int i = 0; i < 6; i++)
@@ -108,6 +143,139 @@ int fm_inertia_check(const double I[6], const char **why)
         return -1;
     }
     return 0;
+}
+
+// one Jacobi rotation of the symmetric a in the plane (p, q), zeroing
+// a[p][q]; v collects the rotations
+static void jacobi(double a[3][3], double v[3][3], int p, int q)
+{
+    double theta = (a[q][q] - a[p][p]) / (2 * a[p][q]);
+    double t = fabs(theta) > 1e150 ? 0.5 / theta
+             : (theta < 0 ? -1 : 1) / (fabs(theta) + sqrt(theta * theta + 1));
+    double c = 1 / sqrt(t * t + 1), s = t * c;
+    for (int k = 0; k < 3; k++) {
+        double kp = a[k][p], kq = a[k][q];
+        a[k][p] = c * kp - s * kq;
+        a[k][q] = s * kp + c * kq;
+    }
+    for (int k = 0; k < 3; k++) {
+        double pk = a[p][k], qk = a[q][k];
+        a[p][k] = c * pk - s * qk;
+        a[q][k] = s * pk + c * qk;
+    }
+    a[p][q] = a[q][p] = 0;
+    for (int k = 0; k < 3; k++) {
+        double kp = v[k][p], kq = v[k][q];
+        v[k][p] = c * kp - s * kq;
+        v[k][q] = s * kp + c * kq;
+    }
+}
+
+int fm_inertia_principal(const double I[6], double e[3], double vec[9])
+{
+    double a[3][3] = {{I[0], I[3], I[4]}, {I[3], I[1], I[5]},
+                      {I[4], I[5], I[2]}};
+    double v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    for (int i = 0; i < 6; i++)
+        if (!isfinite(I[i]))
+            return -1;
+    int sweep = 0;
+    for (; sweep < 50; sweep++) {
+        if (a[0][1] == 0 && a[0][2] == 0 && a[1][2] == 0)
+            break;
+        for (int p = 0; p < 2; p++)
+            for (int q = p + 1; q < 3; q++) {
+                if (a[p][q] == 0)
+                    continue;
+                double g = 100 * fabs(a[p][q]);
+                if (fabs(a[p][p]) + g == fabs(a[p][p]) &&
+                    fabs(a[q][q]) + g == fabs(a[q][q]))
+                    a[p][q] = a[q][p] = 0; // below the diagonal's rounding
+                else
+                    jacobi(a, v, p, q);
+            }
+    }
+    if (sweep == 50)
+        return -1;
+    int idx[3] = {0, 1, 2};
+    for (int i = 1; i < 3; i++)
+        for (int j = i; j > 0 && a[idx[j]][idx[j]] < a[idx[j - 1]][idx[j - 1]];
+             j--) {
+            int t = idx[j];
+            idx[j] = idx[j - 1];
+            idx[j - 1] = t;
+        }
+    for (int k = 0; k < 3; k++) {
+        e[k] = a[idx[k]][idx[k]];
+        for (int i = 0; i < 3; i++)
+            vec[3 * k + i] = v[i][idx[k]];
+    }
+    return 0;
+}
+
+int fm_inertia_class(const double I[6], double tol, double e[3])
+{
+    double vec[9];
+    if (fm_inertia_principal(I, e, vec))
+        return FM_INERTIA_BAD;
+    double t = tol + 1e-12 * fmax(fabs(e[0]), fabs(e[2]));
+    if (e[0] < -t)
+        return FM_INERTIA_NEGATIVE;
+    // ascending: the triangle inequality is I1 + I2 >= I3 for the largest
+    if (e[0] + e[1] < e[2] - t)
+        return FM_INERTIA_TRIANGLE;
+    // rounding below zero that a generator would carry into M
+    return e[0] < 0 ? FM_INERTIA_ROUNDED : FM_INERTIA_OK;
+}
+
+int fm_inertia_fix(double I[6], double tol)
+{
+    double e[3], v[9];
+    if (fm_inertia_principal(I, e, v))
+        return -1;
+    double t = tol + 1e-12 * fmax(fabs(e[0]), fabs(e[2]));
+    int changed = 0;
+    for (int k = 0; k < 3; k++)
+        if (e[k] < 0) { // rounding (beyond it the inertia is refused)
+            e[k] = 0;
+            changed = 1;
+        }
+    if (e[0] + e[1] < e[2] - t) { // the largest moment down to the others'
+        e[2] = e[0] + e[1];
+        changed = 1;
+    }
+    if (!changed)
+        return 0;
+    // I = sum_k e_k v_k v_k^T
+    static const int pi[6] = {0, 1, 2, 0, 0, 1}, pj[6] = {0, 1, 2, 1, 2, 2};
+    for (int i = 0; i < 6; i++) {
+        double s = 0;
+        for (int k = 0; k < 3; k++)
+            s += e[k] * v[3 * k + pi[i]] * v[3 * k + pj[i]];
+        I[i] = fabs(s) < 1e-15 * fmax(e[2], 1e-300) ? 0.0 : s;
+    }
+    return 1;
+}
+
+int fm_inertia_check(const double I[6], const char **why)
+{
+    double e[3];
+    switch (fm_inertia_class(I, 0, e)) {
+    case FM_INERTIA_OK:
+    case FM_INERTIA_ROUNDED:
+        return 0;
+    case FM_INERTIA_TRIANGLE:
+        *why = "principal moments of inertia violate the triangle "
+               "inequality (I1 + I2 >= I3); 'unchecked: true' keeps them";
+        return -1;
+    case FM_INERTIA_NEGATIVE:
+        *why = "inertia is not positive semi-definite (a principal moment "
+               "is negative)";
+        return -1;
+    default:
+        *why = "inertia is not finite";
+        return -1;
+    }
 }
 
 int fm_segment_split(double m, const double com[3], const double I[6],
@@ -194,6 +362,24 @@ static int add_flex_frame(mreader *r, const ybody *b, const char *suffix,
     return add_spring(r, b, i, k, d, at);
 }
 
+// a massless fixed frame at off in the last body's frame, axes parallel
+static int add_offset_frame(mreader *r, const ybody *b, const char *suffix,
+                            const double off[3])
+{
+    char name[FM_NAME_MAX];
+    if (make_name(r, b, "", b->name, suffix, name))
+        return -1;
+    int parent = r->t->nbody - 1;
+    int i = fm_mr_add_body(r, name, b->node);
+    if (i < 0)
+        return -1;
+    fm_body *x = &r->t->body[i];
+    x->parent = parent;
+    x->joint = FM_JOINT_FIXED;
+    memcpy(x->origin_xyz, off, sizeof x->origin_xyz);
+    return 0;
+}
+
 static void put_inertial(fm_body *x, double m, int mp, const double c[3],
                          const double I[6])
 {
@@ -227,38 +413,41 @@ int fm_mr_expand(mreader *r, ybody *b, int parent)
     }
 
     // joint flexibility after the gearbox (paper eq. 10: z, then x, then y
-    // of the joint frame), turning about the pivot: the z frame sits there,
-    // and what the springs carry is moved back by -piv below (piv is on
-    // the joint axis, so the joint's own rotation leaves it in place)
-    double piv[3] = {0, 0, 0};
+    // of the joint frame), turning about the pivot: the z frame sits at
+    // the pivot, and a fixed frame _back translates back to the joint
+    // origin, so the body's mass, children and TCP keep their coordinates.
+    // The pivot is on the joint axis, which the joint's rotation leaves in
+    // place.  Without a pivot there is no _back frame: the expansion is
+    // exactly what it was before pivots existed.
     if (b->flex == YFLEX_TRIAXIAL) {
         static const char *const sfx[3] = {"_z", "_x", "_y"};
         static const int ax[3] = {2, 0, 1};
-        for (int a = 0; a < 3; a++)
+        double piv[3], back[3];
+        for (int a = 0; a < 3; a++) {
             piv[a] = snap0(b->pivot * b->axis[a]);
+            back[a] = snap0(-piv[a]);
+        }
         for (int a = 0; a < 3; a++)
             if (add_flex_frame(r, b, sfx[a], ex[ax[a]], FM_FLEX_JOINT,
                                a == 0 ? piv : zero, b->fk[a], b->fd[a],
                                b->flex_node))
                 return -1;
+        if (b->pivot != 0 && add_offset_frame(r, b, "_back", back))
+            return -1;
     } else if (b->flex == YFLEX_TORSIONAL) {
         if (add_flex_frame(r, b, "_t", b->axis, FM_FLEX_JOINT, zero,
                            b->fk[0], b->fd[0], b->flex_node))
             return -1;
     }
 
-    // the last flexible frame sits at the pivot of the body frame
-    memcpy(b->tip_off, piv, sizeof b->tip_off);
+    memset(b->tip_off, 0, sizeof b->tip_off);
     if (!b->has_mass) {
         b->tip = r->t->nbody - 1;
         return 0;
     }
     if (b->nseg == 0) {
-        double c[3];
-        for (int a = 0; a < 3; a++)
-            c[a] = b->com[a] - piv[a];
         put_inertial(&r->t->body[r->t->nbody - 1], b->mass, b->mass_param,
-                     c, b->inertia);
+                     b->com, b->inertia);
         b->tip = r->t->nbody - 1;
         return 0;
     }
@@ -271,21 +460,14 @@ int fm_mr_expand(mreader *r, ybody *b, int parent)
     if (fm_segment_split(b->mass, b->com, b->inertia, n, b->seg_axis,
                          b->seg_len, comj, Ij, &why))
         return fm_yerr(&r->doc, b->seg_node, r->err, "%s", why);
-    // segment 0 hangs from the pivot; the first bending frame is placed
-    // from there, the others one step apart
-    double step[3] = {0, 0, 0}, first[3], c0[3];
+    double step[3] = {0, 0, 0};
     step[b->seg_axis] = b->seg_len / n;
-    for (int a = 0; a < 3; a++) {
-        first[a] = step[a] - piv[a];
-        c0[a] = comj[0][a] - piv[a];
-    }
-    put_inertial(&r->t->body[r->t->nbody - 1], b->mass / n, -1, c0, Ij);
+    put_inertial(&r->t->body[r->t->nbody - 1], b->mass / n, -1, comj[0], Ij);
     for (int j = 1; j < n; j++) {
         char su[16], sv[16];
         snprintf(su, sizeof su, "_b%d%c", j, "xyz"[u]);
         snprintf(sv, sizeof sv, "_b%d%c", j, "xyz"[v]);
-        if (add_flex_frame(r, b, su, ex[u], FM_FLEX_LINK,
-                           j == 1 ? first : step, b->seg_k,
+        if (add_flex_frame(r, b, su, ex[u], FM_FLEX_LINK, step, b->seg_k,
                            b->seg_d, b->seg_node) ||
             add_flex_frame(r, b, sv, ex[v], FM_FLEX_LINK, zero, b->seg_k,
                            b->seg_d, b->seg_node))
@@ -296,7 +478,6 @@ int fm_mr_expand(mreader *r, ybody *b, int parent)
         put_inertial(&r->t->body[r->t->nbody - 1], b->mass / n, -1, c, Ij);
     }
     b->tip = r->t->nbody - 1;
-    memset(b->tip_off, 0, sizeof b->tip_off);
     b->tip_off[b->seg_axis] = (n - 1) * b->seg_len / n;
     return 0;
 }

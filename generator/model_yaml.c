@@ -147,6 +147,103 @@ static int read_origin(mreader *r, yaml_node_t *n, ybody *b, int *mdh)
     return 0;
 }
 
+// mimic: {leader: BODY, multiplier: m, offset: o}: the joint's value is
+// m q_leader + o, no DOF of its own
+static int read_mimic(mreader *r, yaml_node_t *n, ybody *b)
+{
+    static const char *const keys[] = {"leader", "multiplier", "offset",
+                                       NULL};
+    b->mimic = 1;
+    b->mimic_node = n;
+    b->mimic_mult = 1;
+    if (fm_ymap_check(&r->doc, n, keys, r->err))
+        return -1;
+    yaml_node_t *ln = fm_ymap_need(&r->doc, n, "leader", r->err);
+    if (!ln || fm_ystr(&r->doc, ln, b->mimic_name, sizeof b->mimic_name,
+                       r->err) ||
+        opt_num(r, n, "multiplier", -INFINITY, INFINITY, &b->mimic_mult) ||
+        opt_num(r, n, "offset", -INFINITY, INFINITY, &b->mimic_off))
+        return -1;
+    if (b->mimic_mult == 0)
+        return fm_yerr(&r->doc, fm_ymap_get(&r->doc, n, "multiplier"),
+                       r->err, "a mimic multiplier of 0 is a fixed joint: "
+                       "write it as one");
+    if (!b->actuated)
+        return fm_yerr(&r->doc, n, r->err, "a mimic joint follows its "
+                       "leader: it is no spring (no 'actuated: false')");
+    return 0;
+}
+
+// limits: {lower, upper, velocity, effort}, each optional, lower and upper
+// together
+static int read_limits(mreader *r, yaml_node_t *n, ybody *b)
+{
+    static const char *const keys[] = {"lower", "upper", "velocity",
+                                       "effort", NULL};
+    if (fm_ymap_check(&r->doc, n, keys, r->err))
+        return -1;
+    yaml_node_t *lo = fm_ymap_get(&r->doc, n, "lower");
+    yaml_node_t *hi = fm_ymap_get(&r->doc, n, "upper");
+    if (!lo != !hi)
+        return fm_yerr(&r->doc, lo ? lo : hi, r->err, "a position limit "
+                       "needs both 'lower' and 'upper'");
+    if (lo) {
+        if (fm_ynum(&r->doc, lo, &b->q_lo, r->err) ||
+            fm_ynum(&r->doc, hi, &b->q_hi, r->err))
+            return -1;
+        if (!(b->q_lo < b->q_hi))
+            return fm_yerr(&r->doc, hi, r->err, "the upper position limit "
+                           "must be above the lower one");
+        b->limits |= FM_LIMIT_POS;
+    }
+    static const char *const pos[2] = {"velocity", "effort"};
+    double *dst[2] = {&b->qd_max, &b->tau_max};
+    for (int k = 0; k < 2; k++) {
+        yaml_node_t *v = fm_ymap_get(&r->doc, n, pos[k]);
+        if (!v)
+            continue;
+        if (fm_ynum(&r->doc, v, dst[k], r->err))
+            return -1;
+        if (!(*dst[k] > 0))
+            return fm_yerr(&r->doc, v, r->err, "a %s limit must be "
+                           "positive", pos[k]);
+        b->limits |= k == 0 ? FM_LIMIT_VEL : FM_LIMIT_EFFORT;
+    }
+    return 0;
+}
+
+// what a moving joint may carry beyond its motion: mimic, limits, joint
+// damping and friction (actuated joints)
+static int read_joint_extras(mreader *r, yaml_node_t *n, ybody *b)
+{
+    yaml_node_t *mn = fm_ymap_get(&r->doc, n, "mimic");
+    yaml_node_t *ln = fm_ymap_get(&r->doc, n, "limits");
+    yaml_node_t *fv = fm_ymap_get(&r->doc, n, "damping");
+    yaml_node_t *fc = fm_ymap_get(&r->doc, n, "friction");
+    yaml_node_t *arm = fm_ymap_get(&r->doc, n, "armature");
+    if (mn && read_mimic(r, mn, b))
+        return -1;
+    if (mn && (ln || fv || fc || arm))
+        return fm_yerr(&r->doc, ln ? ln : fv ? fv : fc ? fc : arm, r->err,
+                       "a mimic joint has no motor, limits or friction of "
+                       "its own: they belong to its leader");
+    if (ln && read_limits(r, ln, b))
+        return -1;
+    if ((fv || fc) && !b->actuated)
+        return fm_yerr(&r->doc, fv ? fv : fc, r->err, "'damping' and "
+                       "'friction' belong to an actuated joint; an "
+                       "unactuated one has its spring's 'd'");
+    b->fv_node = fv;
+    b->fc_node = fc;
+    if (fv && (b->has_fv = 1, fm_ynum_range(&r->doc, fv, 0, INFINITY, &b->fv,
+                                            r->err)))
+        return -1;
+    if (fc && (b->has_fc = 1, fm_ynum_range(&r->doc, fc, 0, INFINITY, &b->fc,
+                                            r->err)))
+        return -1;
+    return 0;
+}
+
 static int read_joint(mreader *r, yaml_node_t *n, ybody *b)
 {
     static const char *const types[] = {"fixed", "revolute", "prismatic",
@@ -156,7 +253,8 @@ static int read_joint(mreader *r, yaml_node_t *n, ybody *b)
     static const char *const fixed_keys[] = {"type", "origin", NULL};
     static const char *const moving_keys[] = {"type", "origin", "axis",
                                               "actuated", "armature", "k",
-                                              "d", NULL};
+                                              "d", "mimic", "limits",
+                                              "damping", "friction", NULL};
     int type;
     yaml_node_t *tn = fm_ymap_need(&r->doc, n, "type", r->err);
     if (!tn || fm_yenum(&r->doc, tn, types, &type, r->err))
@@ -192,6 +290,8 @@ static int read_joint(mreader *r, yaml_node_t *n, ybody *b)
     yaml_node_t *act = fm_ymap_get(&r->doc, n, "actuated");
     if (act && fm_ybool(&r->doc, act, &b->actuated, r->err))
         return -1;
+    if (read_joint_extras(r, n, b))
+        return -1;
     yaml_node_t *arm = fm_ymap_get(&r->doc, n, "armature");
     yaml_node_t *kn = fm_ymap_get(&r->doc, n, "k");
     yaml_node_t *dn = fm_ymap_get(&r->doc, n, "d");
@@ -223,9 +323,10 @@ static int read_flex(mreader *r, yaml_node_t *n, ybody *b)
     if (fm_ymap_len(n) != 1)
         return fm_yerr(&r->doc, n, r->err, "'flex' takes exactly one of "
                        "'triaxial' or 'torsional'");
-    if (b->jtype != FM_JOINT_REVOLUTE || !b->actuated)
+    if (b->jtype != FM_JOINT_REVOLUTE || !b->actuated || b->mimic)
         return fm_yerr(&r->doc, n, r->err, "joint flexibility follows an "
-                       "actuated revolute joint");
+                       "actuated revolute joint%s", b->mimic ? " (a mimic "
+                       "joint's belongs to its leader)" : "");
     yaml_node_t *tri = fm_ymap_get(&r->doc, n, "triaxial");
     if (tri) {
         b->flex = YFLEX_TRIAXIAL;
@@ -303,8 +404,13 @@ static int read_mass(mreader *r, yaml_node_t *n, ybody *b)
 static int read_inertia(mreader *r, yaml_node_t *n, ybody *b)
 {
     static const char *const keys[] = {"xx", "yy", "zz", "xy", "xz", "yz",
-                                       NULL};
+                                       "unchecked", NULL};
     if (fm_ymap_check(&r->doc, n, keys, r->err))
+        return -1;
+    // unchecked: true takes the values as given (an imported URDF inertia
+    // that is not physical, kept as the file has it)
+    yaml_node_t *un = fm_ymap_get(&r->doc, n, "unchecked");
+    if (un && fm_ybool(&r->doc, un, &b->inertia_unchecked, r->err))
         return -1;
     // the moments are required, the products default to zero
     for (int i = 0; i < 6; i++) {
@@ -316,7 +422,7 @@ static int read_inertia(mreader *r, yaml_node_t *n, ybody *b)
             return -1;
     }
     const char *why;
-    if (fm_inertia_check(b->inertia, &why))
+    if (!b->inertia_unchecked && fm_inertia_check(b->inertia, &why))
         return fm_yerr(&r->doc, n, r->err, "%s", why);
     return 0;
 }
@@ -451,7 +557,9 @@ static int walk_tree(mreader *r)
             for (int a = 0; a < 3; a++)
                 b->xyz[a] -= p->tip_off[a];
         }
+        b->first = r->t->nbody;
         rc = fm_mr_expand(r, b, parent);
+        b->count = r->t->nbody - b->first;
         for (int j = n - 1; j >= 0 && rc == 0; j--)
             if (r->yb[j].parent == i)
                 stack[top++] = j;
@@ -465,6 +573,90 @@ static int walk_tree(mreader *r)
     free(stack);
     free(seen);
     return rc;
+}
+
+//---- joint extras ----
+
+// the expanded body that carries file body b's joint (it keeps b's name)
+static int joint_body(const mreader *r, const char *name)
+{
+    for (int i = 0; i < r->t->nbody; i++)
+        if (strcmp(r->t->body[i].name, name) == 0)
+            return i;
+    return -1;
+}
+
+// damping_BODY or friction_BODY, kind k, value v
+static int add_friction(mreader *r, const ybody *b, const char *prefix,
+                        double v, enum fm_param_kind k, yaml_node_t *at)
+{
+    char name[FM_NAME_MAX];
+    int n = snprintf(name, sizeof name, "%s%s", prefix, b->name);
+    if (n < 0 || n >= FM_NAME_MAX)
+        return fm_yerr(&r->doc, at, r->err, "parameter name '%s%s' is too "
+                       "long (at most %d characters)", prefix, b->name,
+                       FM_NAME_MAX - 1);
+    return fm_mr_add_param(r, name, v, k, at) < 0 ? -1 : 0;
+}
+
+// after the walk: mimic leaders, limits and the unchecked flag onto the
+// expanded bodies; then the damping_ and friction_ parameters in DOF order
+static int finish_joints(mreader *r)
+{
+    fm_topo *t = r->t;
+    for (int i = 0; i < r->nyb; i++) {
+        ybody *b = &r->yb[i];
+        for (int k = b->first; k < b->first + b->count; k++)
+            if (t->body[k].mass != 0 || t->body[k].mass_param >= 0)
+                t->body[k].inertia_unchecked = b->inertia_unchecked;
+        if (b->jtype == FM_JOINT_FIXED)
+            continue;
+        fm_body *x = &t->body[b->first];
+        x->limits = b->limits;
+        x->q_lo = b->q_lo;
+        x->q_hi = b->q_hi;
+        x->qd_max = b->qd_max;
+        x->tau_max = b->tau_max;
+        if (!b->mimic)
+            continue;
+        yaml_node_t *at = fm_ymap_get(&r->doc, b->mimic_node, "leader");
+        int l = joint_body(r, b->mimic_name);
+        const ybody *yl = NULL;
+        for (int j = 0; j < r->nyb && !yl; j++)
+            if (strcmp(r->yb[j].name, b->mimic_name) == 0)
+                yl = &r->yb[j];
+        if (!yl || l < 0)
+            return fm_yerr(&r->doc, at, r->err, "unknown mimic leader '%s' "
+                           "(a body name)", b->mimic_name);
+        if (yl == b)
+            return fm_yerr(&r->doc, at, r->err, "a joint cannot mimic "
+                           "itself");
+        if (yl->jtype == FM_JOINT_FIXED || yl->mimic)
+            return fm_yerr(&r->doc, at, r->err, "mimic leader '%s' must be "
+                           "a moving joint that is no mimic itself",
+                           b->mimic_name);
+        x->mimic = 1;
+        x->mimic_of = l;
+        x->mimic_mult = b->mimic_mult;
+        x->mimic_off = b->mimic_off;
+        x->actuated = 0;
+        x->armature = 0;
+    }
+    for (int k = 0; k < t->nbody; k++) {
+        const ybody *b = NULL;
+        for (int i = 0; i < r->nyb && !b; i++)
+            if (r->yb[i].first == k && r->yb[i].count > 0)
+                b = &r->yb[i];
+        if (!b)
+            continue;
+        if (b->has_fv && add_friction(r, b, "damping_", b->fv,
+                                      FM_PARAM_JOINT_DAMPING, b->fv_node))
+            return -1;
+        if (b->has_fc && add_friction(r, b, "friction_", b->fc,
+                                      FM_PARAM_FRICTION, b->fc_node))
+            return -1;
+    }
+    return 0;
 }
 
 //---- the rest of the file ----
@@ -526,7 +718,7 @@ static int read_poses(mreader *r, yaml_node_t *n)
                        "to joint values");
     int nact = 0;
     for (int i = 0; i < t->nbody; i++)
-        nact += t->body[i].joint != FM_JOINT_FIXED && t->body[i].actuated;
+        nact += fm_body_is_dof(&t->body[i]) && t->body[i].actuated;
     int np = fm_ymap_len(n);
     t->pose = calloc(np ? np : 1, sizeof *t->pose);
     if (!t->pose) {
@@ -590,7 +782,7 @@ static int read_model(mreader *r)
     for (int i = 0; i < r->nyb; i++)
         if (read_body(r, fm_yseq_at(&r->doc, bn, i), &r->yb[i]))
             return -1;
-    if (link_parents(r) || walk_tree(r))
+    if (link_parents(r) || walk_tree(r) || finish_joints(r))
         return -1;
     if (fm_topo_ndof(t) == 0)
         return fm_yerr(&r->doc, bn, r->err, "the model has no degree of "

@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "generator/model_int.h"
 #include "generator/topo.h"
 
 //---- sizes ----
@@ -22,19 +23,34 @@ int fm_topo_ndof(const fm_topo *t)
 {
     int n = 0;
     for (int i = 0; i < t->nbody; i++)
-        n += t->body[i].joint != FM_JOINT_FIXED;
+        n += fm_body_is_dof(&t->body[i]);
     return n;
 }
 
 int fm_topo_dof_of_body(const fm_topo *t, int body)
 {
-    if (body < 0 || body >= t->nbody ||
-        t->body[body].joint == FM_JOINT_FIXED)
+    if (body < 0 || body >= t->nbody || !fm_body_is_dof(&t->body[body]))
         return -1;
     int k = 0;
     for (int i = 0; i < body; i++)
-        k += t->body[i].joint != FM_JOINT_FIXED;
+        k += fm_body_is_dof(&t->body[i]);
     return k;
+}
+
+//---- freezing ----
+
+void fm_body_freeze(fm_body *b, double v)
+{
+    if (b->joint == FM_JOINT_FIXED)
+        return;
+    fm_joint_fold(b->joint, b->axis, v, b->origin_xyz, b->origin_rpy);
+    b->joint = FM_JOINT_FIXED;
+    b->mimic = 0;
+    b->actuated = 0;
+    b->flex = FM_FLEX_NONE;
+    b->armature = 0;
+    b->k_param = b->d_param = -1;
+    b->limits = 0;
 }
 
 //---- the rigid model ----
@@ -51,7 +67,7 @@ int fm_topo_rigid(const fm_topo *t, fm_topo *out, fm_error *err)
 
     int nact = 0;
     for (int i = 0; i < t->nbody; i++)
-        nact += t->body[i].joint != FM_JOINT_FIXED && t->body[i].actuated;
+        nact += fm_body_is_dof(&t->body[i]) && t->body[i].actuated;
 
     out->body = malloc((t->nbody ? t->nbody : 1) * sizeof *out->body);
     out->param = malloc((t->nparam ? t->nparam : 1) * sizeof *out->param);
@@ -71,11 +87,18 @@ int fm_topo_rigid(const fm_topo *t, fm_topo *out, fm_error *err)
     // separated now fold into one body for free
     for (int i = 0; i < out->nbody; i++) {
         fm_body *b = &out->body[i];
-        if (b->joint != FM_JOINT_FIXED && !b->actuated) {
+        if (fm_body_is_dof(b) && !b->actuated) {
             b->joint = FM_JOINT_FIXED;
             b->flex = FM_FLEX_NONE;
             b->k_param = b->d_param = -1;
         }
+    }
+    // a mimic of a frozen spring stays where the spring's zero puts it
+    for (int i = 0; i < out->nbody; i++) {
+        fm_body *b = &out->body[i];
+        if (b->mimic && b->joint != FM_JOINT_FIXED &&
+            out->body[b->mimic_of].joint == FM_JOINT_FIXED)
+            fm_body_freeze(b, b->mimic_off);
     }
     for (int i = 0; i < t->npose; i++) {
         out->pose[i].q = malloc((nact ? nact : 1) * sizeof(double));

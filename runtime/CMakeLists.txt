@@ -20,7 +20,9 @@ target_link_libraries(fmstages INTERFACE ${FM_STAGE_LIBS})
 
 file(GLOB FM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.c)
 add_executable(flexmill ${FM_CLI_SOURCES})
+# `flexmill --version` and `flexmill bench` print the build type and flags
+target_compile_definitions(flexmill PRIVATE ${FM_BUILD_INFO})
 target_include_directories(flexmill PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(flexmill PRIVATE fmstages)
+target_link_libraries(flexmill PRIVATE fmstages ${LAPACK_LIBRARIES}) # inspect --stiffness
 # build/flexmill, where the README and scripts expect it
 set_target_properties(flexmill PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

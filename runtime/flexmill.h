@@ -35,7 +35,8 @@ typedef struct fm_load_opts {
     enum fm_backend backend;
     const char *cache_dir; /* FM_BACKEND_CC; NULL: $XDG_CACHE_HOME/flexmill
                               or ~/.cache/flexmill */
-    int verbose;           /* progress on stderr */
+    const fm_progress *progress; /* hears of FM_BACKEND_CC builds; NULL:
+                                    silent (borrowed) */
 } fm_load_opts;
 
 typedef struct fm_model {
@@ -47,8 +48,22 @@ typedef struct fm_model {
     int *dof_actuated;              /* ndof: 1 actuated, 0 unactuated    */
     int *act_dof;                   /* nact: flexible index of rigid DOF i */
     int *dof_flex;                  /* ndof: enum fm_flex of each DOF    */
+    /* ndof each: joint limits from the model file (rad or m, rad/s or
+     * m/s, N.m or N); -INFINITY, INFINITY where a DOF has none (always
+     * for the unactuated ones).  Data for the simulation: the kernels
+     * ignore them */
+    double *q_lo, *q_hi, *qd_max, *tau_max;
     char (*param_name)[FM_NAME_MAX];/* nparam                            */
     double *param_default;          /* nparam                            */
+    /* what the topology knew beyond the kernels */
+    int npose;
+    char (*pose_name)[FM_NAME_MAX]; /* npose                             */
+    double *pose_q;                 /* npose*nact: pose i's actuated q,
+                                       rigid DOF order, row i            */
+    char tcp_body[FM_NAME_MAX];     /* body carrying the TCP; "": base  */
+    double tcp_xyz[3], tcp_rpy[3];  /* TCP frame in that body's frame;
+                                       rpy fixed-axis roll, pitch, yaw   */
+    double gravity[3];              /* m/s^2, base frame                 */
     fm_kernels flex;                /* all DOFs                          */
     fm_kernels rigid;               /* unactuated DOFs frozen at zero    */
     enum fm_backend backend;
@@ -63,27 +78,49 @@ void fm_model_free(fm_model *m);
 
 /* index of a parameter by name, or -1 */
 int fm_model_param(const fm_model *m, const char *name);
+/* index of a named pose, or -1 */
+int fm_model_pose(const fm_model *m, const char *name);
+
+/* the DOF count of a variant (ndof flexible, nact rigid), and the flexible
+ * index of a variant's DOF i (rigid DOF i is the i-th actuated DOF) */
+int fm_model_nq(const fm_model *m, int rigid);
+int fm_model_dof(const fm_model *m, int rigid, int i);
 
 /*---- data ----*/
 
 /* The mutable state and scratch space of one thread, sized for both
- * variants of one model.  q and qd hold the variant being evaluated: all
- * ndof values for the flexible model, the nact actuated ones (in rigid
- * DOF order) for the rigid model. */
+ * variants of one model.  The flexible model (the plant) and the rigid one
+ * (what the controller believes) have separate states, because they run
+ * side by side: q, qd hold all ndof values of the flexible model; qr, qdr
+ * the nact actuated ones, in rigid DOF order, of the rigid model. */
 typedef struct fm_data {
-    double *q, *qd;                /* ndof                                */
+    double *q, *qd;                /* ndof: flexible state                */
+    double *qr, *qdr;              /* nact: rigid state                   */
     double *p;                     /* nparam, initialised to the defaults */
     double *work;                  /* the larger nwork of the two variants */
     double *out[FM_NQUANT];        /* one buffer per quantity             */
+    double *mass_h;                /* fused [M | h]: ndof*ndof + ndof     */
 } fm_data;
 
-fm_data *fm_data_new(const fm_model *m);
+/* NULL and err (FM_FAIL) when out of memory */
+fm_data *fm_data_new(const fm_model *m, fm_error *err);
 void fm_data_free(fm_data *d);
 
 /* evaluate quantity k of the flexible (rigid = 0) or rigid (rigid = 1)
- * model at d->q, d->qd, d->p into d->out[k]; returns d->out[k] */
+ * model at its state in d (q, qd or qr, qdr) and d->p into d->out[k];
+ * returns d->out[k] */
 const double *fm_data_eval(const fm_model *m, fm_data *d, int rigid,
                            enum fm_quantity k);
+/* the same at the given state (the variant's DOF count each; qd may be
+ * NULL for quantities that do not use it), read in place, not copied */
+const double *fm_data_eval_at(const fm_model *m, fm_data *d, int rigid,
+                              enum fm_quantity k, const double *q,
+                              const double *qd);
+/* M and h in one call into d->mass_h = [M (n*n) | h (n)], n the variant's
+ * DOF count: at d's state, or at the given one */
+const double *fm_data_mass_h(const fm_model *m, fm_data *d, int rigid);
+const double *fm_data_mass_h_at(const fm_model *m, fm_data *d, int rigid,
+                                const double *q, const double *qd);
 
 #ifdef __cplusplus
 }

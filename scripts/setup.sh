@@ -9,7 +9,13 @@ packages=(
   libyaml-dev                       # robot models, jobs, materials
   libxml2-dev                       # URDF import
   liblapack-dev                     # dense factorizations
+  libsundials-dev                   # time integration (IDA, ARKODE, CVODE)
+  libnlopt-dev                      # compensation: L-BFGS
+  gnuplot-nox                       # plots (SVG, PNG)
+  python3                           # numeric checks in the CLI tests
   libcmocka-dev valgrind            # tests
+  libopenblas0-pthread              # tests: the suite again with OpenBLAS's
+                                    # LAPACK (scripts/test.sh, LD_LIBRARY_PATH)
 )
 
 missing=()
@@ -18,11 +24,26 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
-
-echo "setup: installing ${missing[*]}" >&2
 sudo=""
 [ "$(id -u)" -ne 0 ] && sudo="sudo"
-export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get update -qq
-$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi
+
+# Installing OpenBLAS (ours, or one that libsundials-dev pulls in) makes it
+# the system's liblapack.so.3 and libblas.so.3 for every program.  The
+# default stays Debian's reference LAPACK, which the benchmarks state they
+# ran; scripts/test.sh selects OpenBLAS for one stage with LD_LIBRARY_PATH.
+arch=$(gcc -print-multiarch 2>/dev/null || echo x86_64-linux-gnu)
+for lib in lapack/liblapack.so.3 blas/libblas.so.3; do
+  alt=${lib#*/}-$arch ref=/usr/lib/$arch/$lib
+  [ -e "$ref" ] || continue
+  now=$(update-alternatives --query "$alt" 2>/dev/null | sed -n 's/^Value: //p')
+  if [ -n "$now" ] && [ "$now" != "$ref" ]; then
+    echo "setup: $alt pointed at $now; back to the reference $ref" >&2
+    $sudo update-alternatives --set "$alt" "$ref" >&2
+  fi
+done

@@ -13,6 +13,14 @@
  * (N a / 2pi) [G]_{phi_st}^{phi_ex}; instantaneous helical forces: for
  * tooth j, z in [0, a] maps to phi_j - k_beta z, so the force is
  * (1 / k_beta) [G] over the engaged part of [phi_j - k_beta a, phi_j].
+ *
+ * M4 (counter-clockwise) is checked on the mirror image of the same cut in
+ * the plane y = 0: stock, tool frame and spindle mirrored, the forces of
+ * the closed forms come back with F_y negated (and the moment, a
+ * pseudovector, with M_x and M_z negated).  The moment about the tip,
+ * sum of r x dF with r = z axis + R u over the slices, is checked against
+ * the hand integral of a straight-flute cutter (lever arm ap/2 along the
+ * axis, R along the edge) and, with a helix, against quadrature over z.
  */
 #include "fmtest.h"
 
@@ -133,6 +141,7 @@ typedef struct scenario {
     int down;        /* 1 down milling, 0 up milling (ae = D: slotting) */
     double step_deg;
     double dz_mm;
+    int dir;         /* -1 or 0: M3; +1: M4, the mirror image in y */
 } scenario;
 
 static const double D = 10e-3;
@@ -168,9 +177,12 @@ static void engagement(const scenario *sc, double *st, double *ex,
 /* Run a straight cut along +x in a block that was already machined up to
  * x = 15 mm (pre-cut along the nominal sweep, so steady state comes after
  * one tooth pass), for settle + count steps; F[step][3] of the last count
- * steps, and their spindle angles. */
+ * steps, their moments about the tip M[step][3] (M may be NULL), and their
+ * spindle angles.  An M4 run is the mirror image in y of the M3 one; its
+ * outputs are mirrored back (F_y, M_x, M_z negated), so that they compare
+ * with the M3 closed forms. */
 static void run_cut(const scenario *sc, int settle, int count, double *F,
-                    double *phis)
+                    double *M, double *phis)
 {
     const double R = D / 2, ap = sc->ap_mm * 1e-3, ae = sc->ae_mm * 1e-3;
     const double W = 2e-3, x1 = 15e-3;
@@ -185,6 +197,12 @@ static void run_cut(const scenario *sc, int settle, int count, double *F,
         lo[1] = R - ae;
         hi[1] = R + W;
     }
+    int m4 = sc->dir == 1;
+    if (m4) {
+        double l = lo[1];
+        lo[1] = -hi[1];
+        hi[1] = -l;
+    }
     fm_error err = {0};
     fm_stock *st = fm_stock_block(lo, hi, 0.1e-3, &err);
     assert_non_null(st);
@@ -197,7 +215,7 @@ static void run_cut(const scenario *sc, int settle, int count, double *F,
     fm_mill_cfg_defaults(&cfg);
     cfg.tool = (fm_tool){D, sc->helix_deg * M_PI / 180, 10e-3, sc->teeth};
     al7075(&cfg.mat);
-    cfg.dir = -1;
+    cfg.dir = m4 ? 1 : -1;
     cfg.dz = sc->dz_mm * 1e-3;
     fm_mill *m = fm_mill_new(&cfg, st, &err);
     assert_non_null(m);
@@ -205,11 +223,24 @@ static void run_cut(const scenario *sc, int settle, int count, double *F,
     double adv = sc->feed_mm * 1e-3 * sc->teeth / (2 * M_PI); /* m per rad */
     for (int i = 0; i < settle + count; i++) {
         double phi = i * step;
+        // M3: x_t = +y, y_t = -x, so that tooth 0 points along
+        // (sin phi, cos phi, 0); M4: x_t = -y, y_t = +x, its mirror image
         double pose[12] = {x1 + adv * phi, 0, 0, 0, -1, 0, 1, 0, 0, 0, 0, 1};
+        if (m4) {
+            pose[4] = 1;
+            pose[6] = -1;
+        }
         fm_mill_out o;
         fm_mill_step(m, pose, phi, &o);
+        if (m4) {
+            o.force[1] = -o.force[1];
+            o.moment[0] = -o.moment[0];
+            o.moment[2] = -o.moment[2];
+        }
         if (i >= settle) {
             memcpy(F + 3 * (i - settle), o.force, sizeof o.force);
+            if (M)
+                memcpy(M + 3 * (i - settle), o.moment, sizeof o.moment);
             phis[i - settle] = phi;
         }
     }
@@ -235,7 +266,7 @@ static void check_mean(const scenario *sc)
     int per_rev = (int)lround(360 / sc->step_deg), revs = 3;
     int n = per_rev * revs;
     double *F = malloc(sizeof *F * 3 * n), *phis = malloc(sizeof *phis * n);
-    run_cut(sc, per_rev, n, F, phis);
+    run_cut(sc, per_rev, n, F, NULL, phis);
     double sim[3] = {0, 0, 0}, ref[3], cf[3], st, ex;
     for (int i = 0; i < n; i++)
         for (int k = 0; k < 3; k++)
@@ -248,9 +279,10 @@ static void check_mean(const scenario *sc)
     mean_force(&c, &g, sc->teeth, sc->ap_mm * 1e-3, st, ex, ref);
     mean_force(&c, &none, sc->teeth, sc->ap_mm * 1e-3, st, ex, cf);
     double scale = sqrt(ref[0] * ref[0] + ref[1] * ref[1] + ref[2] * ref[2]);
-    print_message("N=%d beta=%g fz=%g ae=%g %s dz=%g: mean F sim (%.3f %.3f "
-                  "%.3f) %s (%.3f %.3f %.3f), closed form (%.3f %.3f %.3f) "
-                  "N\n", sc->teeth, sc->helix_deg, sc->feed_mm, sc->ae_mm,
+    print_message("%s N=%d beta=%g fz=%g ae=%g %s dz=%g: mean F sim (%.3f "
+                  "%.3f %.3f) %s (%.3f %.3f %.3f), closed form (%.3f %.3f "
+                  "%.3f) N\n", sc->dir == 1 ? "M4" : "M3", sc->teeth,
+                  sc->helix_deg, sc->feed_mm, sc->ae_mm,
                   sc->down ? "down" : "up", sc->dz_mm, sim[0], sim[1], sim[2],
                   g.face ? "face-limited chip" : "reference", ref[0],
                   ref[1], ref[2], cf[0], cf[1], cf[2]);
@@ -299,7 +331,7 @@ static void check_inst(const scenario *sc)
     int per_rev = (int)lround(360 / sc->step_deg);
     double *F = malloc(sizeof *F * 3 * per_rev);
     double *phis = malloc(sizeof *phis * per_rev);
-    run_cut(sc, per_rev, per_rev, F, phis);
+    run_cut(sc, per_rev, per_rev, F, NULL, phis);
     coefs c = coefs_of(sc);
     double st, ex, kb = 2 * tan(sc->helix_deg * M_PI / 180) / D;
     chip_geom g;
@@ -318,8 +350,9 @@ static void check_inst(const scenario *sc)
                d2 = F[3 * i + 2] - ref[i][2];
         worst = fmax(worst, sqrt(d0 * d0 + d1 * d1 + d2 * d2));
     }
-    print_message("N=%d beta=%g fz=%g ae=%g %s dz=%g: peak %.2f N, worst "
-                  "instantaneous error %.3f N (%.2f%%)\n", sc->teeth,
+    print_message("%s N=%d beta=%g fz=%g ae=%g %s dz=%g: peak %.2f N, worst "
+                  "instantaneous error %.3f N (%.2f%%)\n",
+                  sc->dir == 1 ? "M4" : "M3", sc->teeth,
                   sc->helix_deg, sc->feed_mm, sc->ae_mm,
                   sc->down ? "down" : "up", sc->dz_mm, peak, worst,
                   100 * worst / peak);
@@ -343,6 +376,163 @@ static void test_instantaneous(void **state)
                     {4, 20, 0.08, 2, 2, 1, 1, 0.10}};
     for (size_t i = 0; i < sizeof s / sizeof *s; i++)
         check_inst(&s[i]);
+}
+
+//---- M4: the mirror image ----
+
+// the spindle turning the other way: means and every step of a revolution
+// against the mirrored closed forms (the tangential force follows dir)
+static void test_m4(void **state)
+{
+    (void)state;
+    scenario mean[] = {{2, 30, 0.13, 2, 5, 1, 1, 0.10, 1},
+                       {3, 45, 0.08, 3, 2.5, 0, 1, 0.05, 1},
+                       {2, 30, 0.10, 2, 10, 1, 1, 0.10, 1}};
+    for (size_t i = 0; i < sizeof mean / sizeof *mean; i++)
+        check_mean(&mean[i]);
+    scenario inst[] = {{2, 30, 0.13, 2, 5, 1, 1, 0.05, 1},
+                       {2, 30, 0.13, 2, 5, 0, 1, 0.10, 1},
+                       {3, 45, 0.10, 3, 10, 1, 1, 0.10, 1}};
+    for (size_t i = 0; i < sizeof inst / sizeof *inst; i++)
+        check_inst(&inst[i]);
+}
+
+//---- the moment about the tip ----
+
+// r x f
+static void moment_of(const double r[3], const double f[3], double m[3])
+{
+    m[0] = r[1] * f[2] - r[2] * f[1];
+    m[1] = r[2] * f[0] - r[0] * f[2];
+    m[2] = r[0] * f[1] - r[1] * f[0];
+}
+
+// p in [0, 2 pi)
+static double wrap(double p)
+{
+    p = fmod(p, 2 * M_PI);
+    return p < 0 ? p + 2 * M_PI : p;
+}
+
+/* Straight flutes (k_beta = 0), by hand: every slice of tooth j has the
+ * same angle p_j and force per length f(p_j), so over the depth a the
+ * tooth carries F_j = a f(p_j) at the mean height a/2 and at the radius R
+ * along its edge u_j = (sin p_j, cos p_j, 0):
+ *     M = sum_j ((a/2) e_z + R u_j) x F_j
+ * (int_0^a z dz = a^2 / 2). */
+static void straight_moment(const coefs *k, const chip_geom *g, int N,
+                            double a, double st, double ex, double phi,
+                            double M[3])
+{
+    memset(M, 0, 3 * sizeof *M);
+    for (int j = 0; j < N; j++) {
+        double p = wrap(phi + j * 2 * M_PI / N), f[3], m[3];
+        if (p < st || p > ex)
+            continue;
+        f_unit(k, g, p, f);
+        for (int c = 0; c < 3; c++)
+            f[c] *= a;
+        double r[3] = {g->R * sin(p), g->R * cos(p), a / 2};
+        moment_of(r, f, m);
+        for (int c = 0; c < 3; c++)
+            M[c] += m[c];
+    }
+}
+
+// any helix: the same sum over z by the midpoint rule, the slice at z of
+// tooth j at angle phi_j - k_beta z, its edge at z e_z + R u
+static void helix_moment(const coefs *k, const chip_geom *g, int N, double a,
+                         double kb, double st, double ex, double phi,
+                         double M[3])
+{
+    const int n = 4000;
+    memset(M, 0, 3 * sizeof *M);
+    for (int j = 0; j < N; j++)
+        for (int i = 0; i < n; i++) {
+            double z = (i + 0.5) * a / n, f[3], m[3];
+            double p = wrap(phi + j * 2 * M_PI / N - kb * z);
+            if (p < st || p > ex)
+                continue;
+            f_unit(k, g, p, f);
+            double r[3] = {g->R * sin(p), g->R * cos(p), z};
+            moment_of(r, f, m);
+            for (int c = 0; c < 3; c++)
+                M[c] += m[c] * a / n;
+        }
+}
+
+// every step of one revolution: |M_sim - M_exact| <= 1% of the peak; for
+// straight flutes the steps where a tooth is within 1.5 steps of entry or
+// exit are left out (the whole edge enters at once: the force jumps)
+static void check_moment(const scenario *sc)
+{
+    int per_rev = (int)lround(360 / sc->step_deg);
+    double *F = malloc(sizeof *F * 3 * per_rev);
+    double *M = malloc(sizeof *M * 3 * per_rev);
+    double *phis = malloc(sizeof *phis * per_rev);
+    run_cut(sc, per_rev, per_rev, F, M, phis);
+    coefs c = coefs_of(sc);
+    double st, ex, kb = 2 * tan(sc->helix_deg * M_PI / 180) / D;
+    double a = sc->ap_mm * 1e-3, step = sc->step_deg * M_PI / 180;
+    chip_geom g;
+    engagement(sc, &st, &ex, &g);
+    double peak = 0, worst = 0, arm = 0;
+    int used = 0;
+    for (int i = 0; i < per_rev; i++) {
+        double ref[3];
+        if (kb == 0) {
+            int near = 0;
+            for (int j = 0; j < sc->teeth; j++) {
+                double p = wrap(phis[i] + j * 2 * M_PI / sc->teeth);
+                near |= fabs(p - st) < 1.5 * step || fabs(p - ex) < 1.5 * step;
+            }
+            if (near)
+                continue;
+            straight_moment(&c, &g, sc->teeth, a, st, ex, phis[i], ref);
+            // the two hand integrals agree where the quadrature applies
+            double q[3];
+            helix_moment(&c, &g, sc->teeth, a, 0, st, ex, phis[i], q);
+            for (int k = 0; k < 3; k++)
+                assert_close(q[k], ref[k], 1e-9, 1e-9);
+        } else {
+            helix_moment(&c, &g, sc->teeth, a, kb, st, ex, phis[i], ref);
+        }
+        used++;
+        double d = 0, r = 0;
+        for (int k = 0; k < 3; k++) {
+            d += (M[3 * i + k] - ref[k]) * (M[3 * i + k] - ref[k]);
+            r += ref[k] * ref[k];
+        }
+        worst = fmax(worst, sqrt(d));
+        peak = fmax(peak, sqrt(r));
+        // the part of the moment the axial lever arm makes: z e_z x F
+        arm = fmax(arm, fabs(ref[0]) + fabs(ref[1]));
+    }
+    print_message("%s N=%d beta=%g ap=%g ae=%g %s: moment about the tip: "
+                  "peak %.4f N m (x, y up to %.4f), worst error %.5f N m "
+                  "(%.2f%%) over %d steps\n", sc->dir == 1 ? "M4" : "M3",
+                  sc->teeth, sc->helix_deg, sc->ap_mm, sc->ae_mm,
+                  sc->down ? "down" : "up", peak, arm, worst,
+                  100 * worst / peak, used);
+    assert_true(used > per_rev / 2);
+    assert_true(arm > 0.2 * peak); // both lever arms matter here
+    assert_true(worst <= 0.01 * peak);
+    free(F);
+    free(M);
+    free(phis);
+}
+
+static void test_moment(void **state)
+{
+    (void)state;
+    // straight flutes: half immersion (no free face in the arc), M3, M4;
+    // helical: slotting, M3 and M4
+    scenario s[] = {{2, 0, 0.10, 6, 5, 1, 1, 0.10, -1},
+                    {2, 0, 0.10, 6, 5, 1, 1, 0.10, 1},
+                    {3, 30, 0.10, 4, 10, 1, 1, 0.10, -1},
+                    {3, 30, 0.10, 4, 10, 1, 1, 0.10, 1}};
+    for (size_t i = 0; i < sizeof s / sizeof *s; i++)
+        check_moment(&s[i]);
 }
 
 //---- a vibrating tool: the regenerative chip ----
@@ -461,6 +651,8 @@ int main(void)
         cmocka_unit_test(test_mean_up),
         cmocka_unit_test(test_mean_slot),
         cmocka_unit_test(test_instantaneous),
+        cmocka_unit_test(test_m4),
+        cmocka_unit_test(test_moment),
         cmocka_unit_test(test_vibrating_tool),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -275,11 +275,11 @@ static void test_shipped_models(void **state)
                                         "models/planar2r_flex.yaml",
                                         "models/chain40.yaml"};
     for (int mi = 0; mi < 4; mi++) {
+        // a missing shipped model is a failure, not a skip
         FILE *fp = fopen(fm_test_src(files[mi]), "r");
-        if (!fp) {
-            printf("%s not there: not checked\n", files[mi]);
-            continue;
-        }
+        if (!fp)
+            print_error("%s is missing\n", files[mi]);
+        assert_non_null(fp);
         fclose(fp);
         for (int rigid = 0; rigid < 2; rigid++) {
             fx f = {0};

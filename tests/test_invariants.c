@@ -56,7 +56,9 @@ static void add_model(suite *s, fm_topo *t, const char *name)
     if (!tm->m)
         fprintf(stderr, "%s: %s\n", name, err.msg);
     assert_non_null(tm->m);
-    tm->d = fm_data_new(tm->m);
+    tm->d = fm_data_new(tm->m, &err);
+    if (!tm->d)
+        fprintf(stderr, "%s: %s\n", name, err.msg);
     assert_non_null(tm->d);
     tm->mass = calloc(tm->t.nbody + 1, sizeof *tm->mass);
     int row = 0;

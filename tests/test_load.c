@@ -23,7 +23,11 @@
 // one cache directory for the whole run: every cc compile costs seconds
 static char cache[256];
 // the largest model (all quantities) whose cc build the test compiles:
-// tx200 (40 DOF, ~30k ops, ~5 s of gcc) yes, chain40 (~60k ops) no
+// tx200 (40 DOF, ~30k ops, ~5 s of gcc) yes, chain40 (~60k ops) no.  The
+// gcc build of chain40 is checked all the same, by test_generated: the
+// committed generated/chain40*.c (the text this backend compiles, which
+// cli_gen_up_to_date holds current) are compiled by the build and compared
+// with libtcc's kernels and with the oracle.
 enum { CC_OPS_BUDGET = 40000 };
 
 //---- hand-written kernels ----
@@ -294,9 +298,10 @@ static void check_backends_agree(const fm_topo *t, const char *what)
         ops += o->add + o->mul + o->div + o->trig + o->other;
     }
     if (ops > CC_OPS_BUDGET) {
-        // gcc -O2 needs ~10 s per variant here; bench.sh times it instead
-        fprintf(stderr, "%s: %ld ops, cc build not compared (budget %d)\n",
-                what, ops, CC_OPS_BUDGET);
+        // gcc -O2 needs ~10 s per variant here: test_generated compares
+        // the build's gcc objects of it instead; bench.sh times it
+        fprintf(stderr, "%s: %ld ops, cc build compared by test_generated "
+                "(budget %d)\n", what, ops, CC_OPS_BUDGET);
         fm_model_free(mt);
         return;
     }
@@ -306,7 +311,7 @@ static void check_backends_agree(const fm_topo *t, const char *what)
     assert_non_null(mc);
     assert_int_equal(mt->ndof, mc->ndof);
     assert_int_equal(mt->nact, mc->nact);
-    fm_data *dt = fm_data_new(mt), *dc = fm_data_new(mc);
+    fm_data *dt = fm_data_new(mt, &err), *dc = fm_data_new(mc, &err);
     assert_non_null(dt);
     assert_non_null(dc);
     double *a[FM_NQUANT], *b[FM_NQUANT];
@@ -319,11 +324,14 @@ static void check_backends_agree(const fm_topo *t, const char *what)
     uint64_t rs = 99;
     for (int st = 0; st < 4; st++)
         for (int rigid = 0; rigid < 2; rigid++) {
-            int n = rigid ? mt->nact : mt->ndof;
+            int n = fm_model_nq(mt, rigid);
+            double *qt = rigid ? dt->qr : dt->q, *qc = rigid ? dc->qr : dc->q;
+            double *vt = rigid ? dt->qdr : dt->qd;
+            double *vc = rigid ? dc->qdr : dc->qd;
             for (int i = 0; i < n; i++) {
-                dt->q[i] = dc->q[i] = fm_test_rand(&rs, -3, 3) *
-                    (mt->dof_actuated[rigid ? mt->act_dof[i] : i] ? 1 : 0.02);
-                dt->qd[i] = dc->qd[i] = fm_test_rand(&rs, -1, 1);
+                qt[i] = qc[i] = fm_test_rand(&rs, -3, 3) *
+                    (mt->dof_actuated[fm_model_dof(mt, rigid, i)] ? 1 : 0.02);
+                vt[i] = vc[i] = fm_test_rand(&rs, -1, 1);
             }
             eval_model(mt, dt, rigid, a);
             eval_model(mc, dc, rigid, b);
@@ -425,7 +433,7 @@ static void test_model_load(void **state)
         assert_int_equal(m->flex.nout[FM_J_TCP], 24);
         assert_int_equal(m->rigid.nout[FM_MASS], 4);
         // fm_data evaluates into its buffers, with the defaults in p
-        fm_data *d = fm_data_new(m);
+        fm_data *d = fm_data_new(m, &err);
         assert_non_null(d);
         assert_close(d->p[k], 1e5, 0, 0);
         d->q[2] = 0.01;

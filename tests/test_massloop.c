@@ -2,7 +2,7 @@
  * products (fm_dyn's crb_* form) computes what out[FM_MASS] says, entry
  * by entry: compiled with libtcc (no contraction), to rounding, with the
  * structural zeros of a tree exact and the armatures; and the expanded
- * form (fm_emit_expanded, what the tcc backend runs) agrees too. */
+ * form (fm_emit_opts.expanded, what the tcc backend runs) agrees too. */
 #include "fmtest.h"
 
 #include <math.h>
@@ -82,9 +82,10 @@ static int check_model(fm_topo *t, int expect_loop)
     assert_non_null(d.crb_S);
     int n = d.ndof, zeros = 0;
     fm_code cl, ce;
-    fm_emit_opts o = {50}; // several chunks: S and F cross them in w
+    // several chunks: S and F cross them in w
+    fm_emit_opts o = {.max_stmts = 50}, oe = {.max_stmts = 50, .expanded = 1};
     assert_int_equal(fm_emit(t, &d, t->name, &o, &cl, &err), 0);
-    assert_int_equal(fm_emit_expanded(t, &d, t->name, &o, &ce, &err), 0);
+    assert_int_equal(fm_emit(t, &d, t->name, &oe, &ce, &err), 0);
     assert_int_equal(strstr(cl.c_src, "M_ij = M_ji") != NULL, expect_loop);
     assert_null(strstr(ce.c_src, "M_ij = M_ji"));
     char *sl = joined(&cl), *se = joined(&ce);

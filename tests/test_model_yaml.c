@@ -225,6 +225,43 @@ static void test_tx200_poses(void **state)
     fm_topo_free(&t);
 }
 
+// joint 4's springs pivot at the elbow, -d_4 along z4: link4_z sits there,
+// link4_back returns to the wrist and carries the mass and link5; no other
+// joint has a pivot, so none has a _back frame
+static void test_tx200_pivot(void **state)
+{
+    (void)state;
+    fm_topo t;
+    load_ok("models/tx200.yaml", &t);
+    assert_int_equal(t.nbody, 42);
+    int j4 = body_index(&t, "link4");
+    static const char *const names[] = {"link4_z", "link4_x", "link4_y",
+                                        "link4_back"};
+    for (int i = 0; i < 4; i++) {
+        const fm_body *b = &t.body[j4 + 1 + i];
+        assert_string_equal(b->name, names[i]);
+        assert_int_equal(b->parent, j4 + i);
+        assert_true(b->origin_rpy[0] == 0 && b->origin_rpy[1] == 0 &&
+                    b->origin_rpy[2] == 0);
+        double z = i == 0 ? -0.8 : i == 3 ? 0.8 : 0;
+        assert_true(b->origin_xyz[0] == 0 && b->origin_xyz[1] == 0 &&
+                    b->origin_xyz[2] == z);
+        assert_true(i == 3 ? b->mass == 80 : b->mass == 0);
+    }
+    const fm_body *back = &t.body[j4 + 4];
+    assert_int_equal(back->joint, FM_JOINT_FIXED);
+    assert_int_equal(fm_topo_dof_of_body(&t, j4 + 4), -1);
+    assert_true(back->com[2] == -0.15); // as written: the body frame
+    assert_int_equal(t.body[body_index(&t, "link5")].parent, j4 + 4);
+    int nback = 0;
+    for (int i = 0; i < t.nbody; i++) {
+        size_t n = strlen(t.body[i].name);
+        nback += n > 5 && strcmp(t.body[i].name + n - 5, "_back") == 0;
+    }
+    assert_int_equal(nback, 1);
+    fm_topo_free(&t);
+}
+
 // the modified-DH origin reproduces RotX(alpha) TransX(a) RotZ(theta)
 // TransZ(d) for random and for gimbal-locked parameters
 static void test_mdh_and_rpy(void **state)
@@ -718,6 +755,11 @@ static void test_bad_inputs(void **state)
         {"bad_flex_prismatic", "6:11", "follows an actuated revolute joint"},
         {"bad_flex_two", "6:11", "exactly one of"},
         {"bad_triaxial_missing", "6:22", "missing 'ky'"},
+        {"bad_pivot_joint", "5:53", "'pivot' places the tilting springs of "
+                                    "a tri-axial flexible joint"},
+        {"bad_pivot_torsional", "6:43", "'pivot' belongs to 'triaxial'"},
+        {"bad_pivot_number", "7:30", "bad number '1e999': number out of "
+                                     "range"},
         {"bad_segments_slender", "8:15", "too small for a split"},
         {"bad_segments_n", "8:19", "integer '1' is out of range [2, 64]"},
         {"bad_mass_param_unknown", "6:19", "unknown parameter 'payload'"},
@@ -760,6 +802,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_tx200_counts),
         cmocka_unit_test(test_tx200_poses),
+        cmocka_unit_test(test_tx200_pivot),
         cmocka_unit_test(test_mdh_and_rpy),
         cmocka_unit_test(test_planar_and_toolmass),
         cmocka_unit_test(test_dfs_order),

@@ -45,7 +45,7 @@ static fm_cyl vcyl(double x, double y, double z, double r)
 static const fm_ray *ray(const fm_stock *s, int a, int iu, int iv)
 {
     const fm_family *f = &s->fam[a];
-    return &f->ray[(size_t)iu + (size_t)f->nu * iv];
+    return fm_fam_ray(f, (size_t)iu + (size_t)f->nu * iv);
 }
 
 /* the exact distance from p to the solid cylinder c moved by lam D */
@@ -619,6 +619,78 @@ static void test_copy_independent(void **state)
     fm_stock_free(c);
 }
 
+static void check_rays(const fm_stock *s);
+
+// 1 if a and b hold the same intervals on every ray, bit for bit
+static int same_rays(const fm_stock *a, const fm_stock *b)
+{
+    for (int f = 0; f < 3; f++) {
+        const fm_family *fa = &a->fam[f], *fb = &b->fam[f];
+        for (size_t k = 0; k < (size_t)fa->nu * fa->nv; k++) {
+            const fm_ray *ra = fm_fam_ray(fa, k), *rb = fm_fam_ray(fb, k);
+            if (ra->n != rb->n ||
+                memcmp(fm_ray_cv(ra), fm_ray_cv(rb), 2 * ra->n * sizeof(double)))
+                return 0;
+        }
+    }
+    return 1;
+}
+
+// copies share their blocks until a cut writes: each behaves as a deep
+// copy whatever is cut and freed in which order, and a fresh copy holds
+// little of its own
+static void test_copy_on_write(void **state)
+{
+    (void)state;
+    fm_stock *s = block(20 * MM, 20 * MM, 10 * MM, 0.25 * MM);
+    for (int k = 0; k < 3; k++) { // heap rays too
+        fm_cyl a = vcyl((4 + 6 * k) * MM, -5 * MM, 5 * MM, 1.5 * MM);
+        fm_cyl b = vcyl((4 + 6 * k) * MM, 25 * MM, 5 * MM, 1.5 * MM);
+        fm_stock_cut(s, &a, &b);
+    }
+    fm_stock *ref = fm_stock_copy(s), *c1 = fm_stock_copy(s);
+    assert_non_null(ref);
+    assert_non_null(c1);
+    fm_stock *c2 = fm_stock_copy(c1); // a copy of a copy
+    assert_non_null(c2);
+    size_t all = fm_stock_bytes(s);
+    assert_int_equal(fm_stock_bytes(c2), all);
+    assert_true(fm_stock_own_bytes(c2) < all / 20);
+    assert_true(same_rays(c2, s));
+    // a small cut on c1 un-shares a few blocks only; s and c2 keep theirs
+    fm_cyl a = vcyl(10 * MM, 10 * MM, 2 * MM, 2 * MM);
+    fm_stock_cut(c1, &a, &a);
+    assert_true(fm_stock_own_bytes(c1) < all / 2);
+    assert_true(fm_stock_own_bytes(c1) > fm_stock_own_bytes(c2));
+    assert_true(same_rays(s, ref) && same_rays(c2, ref));
+    assert_false(same_rays(c1, ref));
+    // the same cut on s makes it equal to c1 again, and leaves ref alone
+    fm_stock_cut(s, &a, &a);
+    assert_true(same_rays(s, c1));
+    assert_true(same_rays(c2, ref));
+    // free the original first: the copies keep the blocks alive
+    fm_stock_free(s);
+    fm_cyl b = vcyl(4 * MM, 4 * MM, 3 * MM, 1 * MM);
+    fm_stock_cut(c2, &b, &b);
+    assert_false(same_rays(c2, ref));
+    assert_true(fm_stock_ok(c1) && fm_stock_ok(c2));
+    check_rays(c1);
+    check_rays(c2);
+    check_rays(ref);
+    fm_stock_free(c1);
+    fm_stock_free(ref);
+    // the last holder alone owns everything it still uses
+    assert_int_equal(fm_stock_own_bytes(c2), fm_stock_bytes(c2) +
+                     sizeof(fm_rblock *) * (c2->fam[0].nblk +
+                     c2->fam[1].nblk + c2->fam[2].nblk) +
+                     sizeof(fm_rblock) * (c2->fam[0].nblk + c2->fam[1].nblk +
+                     c2->fam[2].nblk) - sizeof(fm_ray) * (
+                     (size_t)c2->fam[0].nu * c2->fam[0].nv +
+                     (size_t)c2->fam[1].nu * c2->fam[1].nv +
+                     (size_t)c2->fam[2].nu * c2->fam[2].nv));
+    fm_stock_free(c2);
+}
+
 // inside and material_along on a block with a slot along y
 static void test_queries(void **state)
 {
@@ -920,7 +992,7 @@ static void check_rays(const fm_stock *s)
     for (int a = 0; a < 3; a++) {
         const fm_family *f = &s->fam[a];
         for (size_t k = 0; k < (size_t)f->nu * f->nv; k++) {
-            const fm_ray *r = &f->ray[k];
+            const fm_ray *r = fm_fam_ray(f, k);
             const double *v = fm_ray_cv(r);
             assert_true(r->n >= 0 && (r->cap == 0) == (r->n <= FM_RAY_INLINE));
             for (int m = 0; m < r->n; m++) {
@@ -979,6 +1051,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_block_volume),
+        cmocka_unit_test(test_copy_on_write),
         cmocka_unit_test(test_bad_sizes),
         cmocka_unit_test(test_slot_volume),
         cmocka_unit_test(test_steps_equal_one),

@@ -16,6 +16,7 @@ int cmd_eval(int argc, char **argv);
 int cmd_bench(int argc, char **argv);
 int cmd_import_urdf(int argc, char **argv);
 int cmd_mill(int argc, char **argv);
+int cmd_simulate(int argc, char **argv);
 
 /*---- helpers shared by the subcommands (cli_util.c) ----*/
 
@@ -29,5 +30,15 @@ int cli_wants_help(int argc, char **argv);
 /* "1.5,-2,3e-3" -> values; strict; returns count or -1 (more than max,
  * or a malformed number) */
 int cli_parse_list(const char *s, double *out, int max);
+
+/* what the library's progress reports become on stderr (fm_progress_fn):
+ * "STAGE: step i/n (p%)" on one line rewritten in place for step counts,
+ * "flexmill: STAGE ..." then "flexmill: STAGE: done in T s" for one-off
+ * stages; ctx is a cli_progress */
+typedef struct cli_progress {
+    double t0; /* start of the current one-off stage */
+} cli_progress;
+void cli_progress_print(void *ctx, const char *stage, double done,
+                        double total);
 
 #endif

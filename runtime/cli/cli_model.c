@@ -65,18 +65,6 @@ int cli_read_topo(const char *path, fm_topo *t, fm_error *err)
 
 //---- state ----
 
-// the DOF count the variant's q and qd have
-int cli_ndof(const fm_model *m, int rigid)
-{
-    return rigid ? m->nact : m->ndof;
-}
-
-// rigid DOF i is the i-th actuated DOF of the flexible model
-int cli_dof(const fm_model *m, int rigid, int i)
-{
-    return rigid ? m->act_dof[i] : i;
-}
-
 // --q, --qd, --pose, --param and --rigid
 int cli_state_opt(const char *cmd, int argc, char **argv, int *i,
                   cli_state *s)
@@ -117,9 +105,9 @@ static void dof_list(const fm_model *m, int rigid, char *buf, size_t size)
 {
     size_t len = 0;
     buf[0] = 0;
-    for (int i = 0; i < cli_ndof(m, rigid) && len + 1 < size; i++) {
+    for (int i = 0; i < fm_model_nq(m, rigid) && len + 1 < size; i++) {
         int r = snprintf(buf + len, size - len, "%s%s", i ? "," : "",
-                         m->dof_name[cli_dof(m, rigid, i)]);
+                         m->dof_name[fm_model_dof(m, rigid, i)]);
         if (r < 0)
             break;
         len += (size_t)r;
@@ -131,7 +119,7 @@ static void dof_list(const fm_model *m, int rigid, char *buf, size_t size)
 static int parse_vector(const char *cmd, const char *opt, const char *s,
                         const fm_model *m, int rigid, double *out)
 {
-    int n = cli_ndof(m, rigid);
+    int n = fm_model_nq(m, rigid);
     double *v = calloc(n + 2, sizeof *v);
     if (!v)
         return cli_usage_error(cmd, "out of memory");
@@ -162,29 +150,28 @@ static int parse_vector(const char *cmd, const char *opt, const char *s,
     return rc;
 }
 
-// a named pose into q (the variant's order; unactuated DOFs zero)
-static int apply_pose(const char *cmd, const fm_topo *t, const fm_model *m,
-                      int rigid, const char *name, double *q)
+// a named pose of the model into q (the variant's order; unactuated DOFs
+// zero)
+static int apply_pose(const char *cmd, const fm_model *m, int rigid,
+                      const char *name, double *q)
 {
-    const fm_pose *p = NULL;
-    for (int i = 0; i < t->npose; i++)
-        if (!strcmp(t->pose[i].name, name))
-            p = &t->pose[i];
-    if (!p) {
+    int i = fm_model_pose(m, name);
+    if (i < 0) {
         char list[1024] = "";
         size_t len = 0;
-        for (int i = 0; i < t->npose && len + 1 < sizeof list; i++) {
+        for (int k = 0; k < m->npose && len + 1 < sizeof list; k++) {
             int r = snprintf(list + len, sizeof list - len, "%s%s",
-                             i ? ", " : "", t->pose[i].name);
+                             k ? ", " : "", m->pose_name[k]);
             if (r > 0)
                 len += (size_t)r;
         }
         return cli_usage_error(cmd, "model %s has no pose '%s' (poses: %s)",
-                               t->name, name, t->npose ? list : "none");
+                               m->name, name, m->npose ? list : "none");
     }
-    memset(q, 0, cli_ndof(m, rigid) * sizeof *q);
+    const double *pq = m->pose_q + (size_t)i * m->nact;
+    memset(q, 0, fm_model_nq(m, rigid) * sizeof *q);
     for (int j = 0; j < m->nact; j++)
-        q[rigid ? j : m->act_dof[j]] = p->q[j];
+        q[rigid ? j : m->act_dof[j]] = pq[j];
     return 0;
 }
 
@@ -221,28 +208,29 @@ static int apply_param(const char *cmd, const char *s, const fm_model *m,
 }
 
 // parameters first, then q (explicit, named pose, first pose), then qd
-int cli_state_apply(const char *cmd, const cli_state *s, const fm_topo *t,
-                    const fm_model *m, fm_data *d, const char **pose_used)
+int cli_state_apply(const char *cmd, const cli_state *s, const fm_model *m,
+                    fm_data *d, const char **pose_used)
 {
-    int n = cli_ndof(m, s->rigid);
+    int n = fm_model_nq(m, s->rigid);
+    double *q = s->rigid ? d->qr : d->q, *qd = s->rigid ? d->qdr : d->qd;
     *pose_used = NULL;
-    memset(d->q, 0, n * sizeof *d->q);
-    memset(d->qd, 0, n * sizeof *d->qd);
+    memset(q, 0, n * sizeof *q);
+    memset(qd, 0, n * sizeof *qd);
     for (int i = 0; i < s->nparam; i++)
         if (apply_param(cmd, s->param[i], m, d->p))
             return FM_BADINPUT;
     if (s->q && s->pose)
         return cli_usage_error(cmd, "give --q or --pose, not both");
     if (s->q) {
-        if (parse_vector(cmd, "--q", s->q, m, s->rigid, d->q))
+        if (parse_vector(cmd, "--q", s->q, m, s->rigid, q))
             return FM_BADINPUT;
-    } else if (s->pose || t->npose > 0) {
-        const char *name = s->pose ? s->pose : t->pose[0].name;
-        if (apply_pose(cmd, t, m, s->rigid, name, d->q))
+    } else if (s->pose || m->npose > 0) {
+        const char *name = s->pose ? s->pose : m->pose_name[0];
+        if (apply_pose(cmd, m, s->rigid, name, q))
             return FM_BADINPUT;
         *pose_used = name;
     }
-    if (s->qd && parse_vector(cmd, "--qd", s->qd, m, s->rigid, d->qd))
+    if (s->qd && parse_vector(cmd, "--qd", s->qd, m, s->rigid, qd))
         return FM_BADINPUT;
     return 0;
 }

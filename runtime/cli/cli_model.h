@@ -34,16 +34,11 @@ typedef struct cli_state {
 int cli_state_opt(const char *cmd, int argc, char **argv, int *i,
                   cli_state *s);
 
-/* fill d->q, d->qd and d->p for the chosen variant.  q and qd are in the
- * variant's DOF order; with no --q and no --pose the model's first named
- * pose is used, else zero.  *pose_used receives the pose's name or NULL.
- * Returns 0, or FM_BADINPUT with a message printed. */
-int cli_state_apply(const char *cmd, const cli_state *s, const fm_topo *t,
-                    const fm_model *m, fm_data *d, const char **pose_used);
-
-/* the DOF count of a variant */
-int cli_ndof(const fm_model *m, int rigid);
-/* the flexible index of DOF i of a variant */
-int cli_dof(const fm_model *m, int rigid, int i);
+/* fill d->p and the chosen variant's state (d->q, d->qd flexible; d->qr,
+ * d->qdr rigid), in the variant's DOF order; with no --q and no --pose the
+ * model's first named pose is used, else zero.  *pose_used receives the
+ * pose's name or NULL.  Returns 0, or FM_BADINPUT with a message printed. */
+int cli_state_apply(const char *cmd, const cli_state *s, const fm_model *m,
+                    fm_data *d, const char **pose_used);
 
 #endif

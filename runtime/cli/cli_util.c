@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/clock.h"
 #include "cli/cli.h"
 
 int cli_usage_error(const char *cmd, const char *fmt, ...)
@@ -50,5 +51,25 @@ int cli_parse_list(const char *s, double *out, int max)
         if (*end != ',')
             return -1;
         s = end + 1;
+    }
+}
+
+void cli_progress_print(void *ctx, const char *stage, double done,
+                        double total)
+{
+    cli_progress *p = ctx;
+    if (total > 1) {
+        fprintf(stderr, "\r%s: step %.0f/%.0f (%.0f%%)", stage, done, total,
+                100.0 * done / total);
+        if (done >= total)
+            fputc('\n', stderr);
+    } else if (total == 0) {
+        fprintf(stderr, "flexmill: %s\n", stage);
+    } else if (done < total) {
+        p->t0 = fm_now();
+        fprintf(stderr, "flexmill: %s ...\n", stage);
+    } else {
+        fprintf(stderr, "flexmill: %s: done in %.2f s\n", stage,
+                fm_now() - p->t0);
     }
 }

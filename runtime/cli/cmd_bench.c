@@ -92,7 +92,7 @@ static void time_ns(const bench *b, int which, double *med, double *min)
 static void random_states(const fm_model *m, int rigid, double *q, double *qd)
 {
     uint64_t x = 0x2545f4914f6cdd1dull;
-    int n = cli_ndof(m, rigid);
+    int n = fm_model_nq(m, rigid);
     for (int s = 0; s < NSTATE; s++)
         for (int i = 0; i < n; i++) {
             double u[2];
@@ -102,7 +102,7 @@ static void random_states(const fm_model *m, int rigid, double *q, double *qd)
                 x ^= x << 17;
                 u[k] = (x >> 11) * (1.0 / 9007199254740992.0);
             }
-            int act = m->dof_actuated[cli_dof(m, rigid, i)];
+            int act = m->dof_actuated[fm_model_dof(m, rigid, i)];
             q[s * n + i] = act ? M_PI * (2 * u[0] - 1) : 0.01 * (2 * u[0] - 1);
             qd[s * n + i] = 2 * u[1] - 1;
         }
@@ -181,7 +181,10 @@ static int parse_args(int argc, char **argv, bench_args *a)
 static int bench_backend(const fm_topo *t, const bench_args *a, int be,
                          int *header_done)
 {
-    fm_load_opts opts = {be ? FM_BACKEND_CC : FM_BACKEND_TCC, a->cache_dir, 1};
+    cli_progress prog = {0};
+    fm_progress pr = {cli_progress_print, &prog};
+    fm_load_opts opts = {be ? FM_BACKEND_CC : FM_BACKEND_TCC, a->cache_dir,
+                         &pr};
     fm_load_stats st;
     fm_error err = {0};
     fm_model *m = fm_model_build(t, &opts, &st, &err);
@@ -196,6 +199,10 @@ static int bench_backend(const fm_topo *t, const bench_args *a, int be,
                a->repeats);
         printf("generation: %.3f s (flexible) + %.3f s (rigid)\n",
                st.gen_s[0], st.gen_s[1]);
+        // the build the timings of the generator and of libtcc come from
+        // (system-compiled kernels: -O2 -march=native or FLEXMILL_CC_MARCH)
+        printf("flexmill build: %s, %s, flags %s\n", FM_BUILD_TYPE,
+               FM_BUILD_CC, FM_BUILD_FLAGS[0] ? FM_BUILD_FLAGS : "(none)");
         printf("%-8s %-22s %17s %17s %17s %17s\n", "backend", "compile [s]",
                "M [ns] med/min", "h [ns] med/min", "M+h [ns] med/min",
                "M+h fused med/min");

@@ -46,12 +46,13 @@ static void help(void)
 // one row per DOF: state and the force vectors
 static void print_vec_table(const fm_model *m, int rigid, const fm_data *d)
 {
-    int n = cli_ndof(m, rigid);
+    int n = fm_model_nq(m, rigid);
+    const double *q = rigid ? d->qr : d->q, *qd = rigid ? d->qdr : d->qd;
     printf("%-4s %-20s %14s %14s %14s %14s %14s\n", "dof", "name", "q", "qd",
            "h", "F_gravity", "F_spring");
     for (int i = 0; i < n; i++)
         printf("%-4d %-20s %14.6g %14.6g %14.6g %14.6g %14.6g\n", i,
-               m->dof_name[cli_dof(m, rigid, i)], d->q[i], d->qd[i],
+               m->dof_name[fm_model_dof(m, rigid, i)], q[i], qd[i],
                d->out[FM_H][i] + 0.0, d->out[FM_F_GRAVITY][i] + 0.0,
                d->out[FM_F_SPRING][i] + 0.0); // + 0.0: no "-0"
 }
@@ -71,7 +72,7 @@ static void print_mat(const char *title, const double *a, int rows, int cols)
 static void print_text(const fm_model *m, int rigid, const fm_data *d,
                        const char *pose)
 {
-    int n = cli_ndof(m, rigid);
+    int n = fm_model_nq(m, rigid);
     printf("model %s (%s, %d DOF)%s%s\n\n", m->name,
            rigid ? "rigid" : "flexible", n, pose ? ", pose " : "",
            pose ? pose : "");
@@ -97,7 +98,7 @@ static void print_text(const fm_model *m, int rigid, const fm_data *d,
 static void print_json(const fm_model *m, int rigid, const fm_data *d,
                        const char *pose)
 {
-    int n = cli_ndof(m, rigid);
+    int n = fm_model_nq(m, rigid);
     fm_json j;
     fm_json_init(&j, stdout);
     fm_json_obj(&j, NULL);
@@ -108,10 +109,10 @@ static void print_json(const fm_model *m, int rigid, const fm_data *d,
     fm_json_int(&j, "ndof", n);
     fm_json_arr(&j, "dof");
     for (int i = 0; i < n; i++)
-        fm_json_str(&j, NULL, m->dof_name[cli_dof(m, rigid, i)]);
+        fm_json_str(&j, NULL, m->dof_name[fm_model_dof(m, rigid, i)]);
     fm_json_end_arr(&j);
-    fm_json_nums(&j, "q", d->q, n);
-    fm_json_nums(&j, "qd", d->qd, n);
+    fm_json_nums(&j, "q", rigid ? d->qr : d->q, n);
+    fm_json_nums(&j, "qd", rigid ? d->qdr : d->qd, n);
     fm_json_obj(&j, "params");
     for (int i = 0; i < m->nparam; i++)
         fm_json_num(&j, m->param_name[i], d->p[i]);
@@ -142,7 +143,9 @@ int cmd_eval(int argc, char **argv)
     const char *path = NULL;
     cli_state st = {0};
     int json = 0;
-    fm_load_opts opts = {FM_BACKEND_TCC, NULL, 1};
+    cli_progress prog = {0};
+    fm_progress pr = {cli_progress_print, &prog};
+    fm_load_opts opts = {FM_BACKEND_TCC, NULL, &pr};
     for (int i = 1; i < argc; i++) {
         const char *v;
         int r = cli_state_opt("eval", argc, argv, &i, &st);
@@ -180,13 +183,12 @@ int cmd_eval(int argc, char **argv)
         rc = cli_report(&err);
         goto done;
     }
-    if (!(d = fm_data_new(m))) {
-        fprintf(stderr, "flexmill eval: out of memory\n");
-        rc = FM_FAIL;
+    if (!(d = fm_data_new(m, &err))) {
+        rc = cli_report(&err);
         goto done;
     }
     const char *pose;
-    if ((rc = cli_state_apply("eval", &st, &t, m, d, &pose)))
+    if ((rc = cli_state_apply("eval", &st, m, d, &pose)))
         goto done;
     for (int k = 0; k < FM_NQUANT; k++)
         fm_data_eval(m, d, st.rigid, k);

@@ -236,12 +236,14 @@ static int print_stiffness(const fm_topo *t, const cli_state *st)
     fm_model *m = fm_model_build(t, &opts, NULL, &err);
     if (!m)
         return cli_report(&err);
-    fm_data *d = fm_data_new(m);
+    fm_data *d = fm_data_new(m, &err);
     int rc = FM_FAIL;
     const char *pose;
-    if (!d)
+    if (!d) {
+        rc = cli_report(&err);
         goto done;
-    if ((rc = cli_state_apply("inspect", st, t, m, d, &pose)))
+    }
+    if ((rc = cli_state_apply("inspect", st, m, d, &pose)))
         goto done;
     const double *J = fm_data_eval(m, d, 0, FM_J_TCP);
     static const struct {

@@ -167,7 +167,9 @@ int cmd_mill(int argc, char **argv)
         !(f = open_out(&of, outdir, "forces.csv", &err)))
         goto done;
     fprintf(f, "t,phi,Fx,Fy,Fz,engaged\n");
-    if (fm_job_run(&job, &run, write_row, f, progress, &err) ||
+    cli_progress prog = {0};
+    fm_progress pr = {cli_progress_print, &prog};
+    if (fm_job_run(&job, &run, write_row, f, progress ? &pr : NULL, &err) ||
         fm_out_commit(&of, &err))
         goto done;
     double t0 = fm_now();

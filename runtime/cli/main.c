@@ -15,12 +15,16 @@ static const struct {
     {"bench", cmd_bench, "time the generated kernels (libtcc and system cc)"},
     {"import-urdf", cmd_import_urdf, "convert a URDF robot into a YAML model"},
     {"mill", cmd_mill, "mill a job with an ideally stiff machine"},
+    {"simulate", cmd_simulate, "simulate a robot milling a job (flexible "
+                               "robot, controller, cutting)"},
 };
 #define NCOMMANDS (int)(sizeof commands / sizeof commands[0])
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: flexmill COMMAND [ARGS]   (flexmill COMMAND --help)\n\n"
+    fprintf(f, "usage: flexmill COMMAND [ARGS]   (flexmill COMMAND --help, "
+               "flexmill help COMMAND)\n"
+               "       flexmill --version\n\n"
                "flexmill predicts how a flexible industrial robot deviates "
                "while milling\nand corrects its toolpath offline.\n\n"
                "commands:\n");
@@ -29,19 +33,44 @@ static void usage(FILE *f)
     fprintf(f, "\nexit codes: 0 success, 1 failure, 2 bad usage or input\n");
 }
 
+// the version, the build, and the commands
+static void version(void)
+{
+    printf("flexmill %s\n", FM_VERSION);
+#ifdef FM_BUILD_TYPE
+    printf("build: %s, %s, flags %s\n", FM_BUILD_TYPE, FM_BUILD_CC,
+           FM_BUILD_FLAGS[0] ? FM_BUILD_FLAGS : "(none)");
+#endif
+    printf("commands:");
+    for (int i = 0; i < NCOMMANDS; i++)
+        printf(" %s", commands[i].name);
+    printf("\n");
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
         usage(stderr);
         return FM_BADINPUT;
     }
+    // `flexmill help COMMAND` is `flexmill COMMAND --help`
+    if (!strcmp(argv[1], "help") && argc >= 3) {
+        for (int i = 0; i < NCOMMANDS; i++)
+            if (!strcmp(argv[2], commands[i].name)) {
+                char *args[] = {argv[2], "--help", NULL};
+                return commands[i].run(2, args);
+            }
+        fprintf(stderr, "flexmill help: unknown command '%s'\n\n", argv[2]);
+        usage(stderr);
+        return FM_BADINPUT;
+    }
     if (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help") ||
-        !strcmp(argv[1], "help")) {
+        (!strcmp(argv[1], "help") && argc == 2)) {
         usage(stdout);
         return FM_OK;
     }
-    if (!strcmp(argv[1], "--version")) {
-        printf("flexmill %s\n", FM_VERSION);
+    if (!strcmp(argv[1], "--version") || !strcmp(argv[1], "-V")) {
+        version();
         return FM_OK;
     }
     for (int i = 0; i < NCOMMANDS; i++)

@@ -383,3 +383,27 @@ void fm_job_free(fm_job *j)
 {
     fm_path_free(&j->path);
 }
+
+//---- the ideal workpiece ----
+
+// the cutter of the job with its tip at x
+static void cyl_at(const fm_job *j, const double *x, fm_cyl *c)
+{
+    memcpy(c->tip, x, sizeof c->tip);
+    c->axis[0] = 0, c->axis[1] = 0, c->axis[2] = 1;
+    c->r = j->mill.tool.diameter / 2;
+    c->len = j->mill.tool.flute_len;
+}
+
+// the block minus the volume the nominal path sweeps: one exact sweep per
+// move
+void fm_job_cut_ideal(const fm_job *j, fm_stock *ideal)
+{
+    fm_cyl a, b;
+    cyl_at(j, j->path.start, &a);
+    for (int i = 0; i < j->path.n; i++) {
+        cyl_at(j, j->path.move[i].to, &b);
+        fm_stock_cut(ideal, &a, &b);
+        a = b;
+    }
+}

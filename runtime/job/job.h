@@ -81,6 +81,10 @@ int fm_job_load(fm_job *j, const char *file, const char *const *extra,
                 fm_error *err);
 void fm_job_free(fm_job *j);
 
+/* cut the volume the nominal path sweeps out of ideal (a copy of the
+ * block): one exact sweep per move, what an ideally stiff machine leaves */
+void fm_job_cut_ideal(const fm_job *j, fm_stock *ideal);
+
 /* the tool pose (FM_TCP_POSE layout) at tip x: axis +z of the stock frame,
  * tooth 0 along +x at spindle angle 0 */
 void fm_job_pose(const double x[3], double pose[12]);

@@ -1,4 +1,5 @@
 /* load.c: topology -> generated code -> compiled fm_model */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -57,8 +58,14 @@ void fm_model_free(fm_model *m)
     free(m->dof_actuated);
     free(m->act_dof);
     free(m->dof_flex);
+    free(m->q_lo);
+    free(m->q_hi);
+    free(m->qd_max);
+    free(m->tau_max);
     free(m->param_name);
     free(m->param_default);
+    free(m->pose_name);
+    free(m->pose_q);
     free(m);
 }
 
@@ -69,6 +76,83 @@ int fm_model_param(const fm_model *m, const char *name)
         if (!strcmp(m->param_name[i], name))
             return i;
     return -1;
+}
+
+int fm_model_pose(const fm_model *m, const char *name)
+{
+    for (int i = 0; i < m->npose; i++)
+        if (!strcmp(m->pose_name[i], name))
+            return i;
+    return -1;
+}
+
+int fm_model_nq(const fm_model *m, int rigid)
+{
+    return rigid ? m->nact : m->ndof;
+}
+
+int fm_model_dof(const fm_model *m, int rigid, int i)
+{
+    return rigid ? m->act_dof[i] : i;
+}
+
+// named poses, the TCP and gravity: what the simulation needs besides
+// the kernels (after the DOFs, so that nact is known)
+static int fill_frames(fm_model *m, const fm_topo *t, fm_error *err)
+{
+    m->npose = t->npose;
+    int np = t->npose > 0 ? t->npose : 1, na = m->nact > 0 ? m->nact : 1;
+    m->pose_name = calloc(np, sizeof *m->pose_name);
+    m->pose_q = calloc((size_t)np * na, sizeof *m->pose_q);
+    if (!m->pose_name || !m->pose_q) {
+        fm_error_set(err, FM_FAIL, "out of memory");
+        return FM_FAIL;
+    }
+    for (int i = 0; i < t->npose; i++) {
+        snprintf(m->pose_name[i], FM_NAME_MAX, "%s", t->pose[i].name);
+        if (m->nact > 0)
+            memcpy(m->pose_q + (size_t)i * m->nact, t->pose[i].q,
+                   m->nact * sizeof *m->pose_q);
+    }
+    if (t->tcp_body >= 0 && t->tcp_body < t->nbody)
+        snprintf(m->tcp_body, FM_NAME_MAX, "%s", t->body[t->tcp_body].name);
+    memcpy(m->tcp_xyz, t->tcp_xyz, sizeof m->tcp_xyz);
+    memcpy(m->tcp_rpy, t->tcp_rpy, sizeof m->tcp_rpy);
+    memcpy(m->gravity, t->gravity, sizeof m->gravity);
+    return FM_OK;
+}
+
+// the joint limits of every DOF, infinite where there are none
+static int fill_limits(fm_model *m, const fm_topo *t, fm_error *err)
+{
+    int n = m->ndof > 0 ? m->ndof : 1;
+    m->q_lo = malloc(n * sizeof *m->q_lo);
+    m->q_hi = malloc(n * sizeof *m->q_hi);
+    m->qd_max = malloc(n * sizeof *m->qd_max);
+    m->tau_max = malloc(n * sizeof *m->tau_max);
+    if (!m->q_lo || !m->q_hi || !m->qd_max || !m->tau_max) {
+        fm_error_set(err, FM_FAIL, "out of memory");
+        return FM_FAIL;
+    }
+    for (int i = 0; i < n; i++) {
+        m->q_lo[i] = -INFINITY;
+        m->q_hi[i] = m->qd_max[i] = m->tau_max[i] = INFINITY;
+    }
+    for (int b = 0; b < t->nbody; b++) {
+        const fm_body *y = &t->body[b];
+        int i = fm_topo_dof_of_body(t, b);
+        if (i < 0)
+            continue;
+        if (y->limits & FM_LIMIT_POS) {
+            m->q_lo[i] = y->q_lo;
+            m->q_hi[i] = y->q_hi;
+        }
+        if (y->limits & FM_LIMIT_VEL)
+            m->qd_max[i] = y->qd_max;
+        if (y->limits & FM_LIMIT_EFFORT)
+            m->tau_max[i] = y->tau_max;
+    }
+    return FM_OK;
 }
 
 // names, DOF classes and parameters, from the topology
@@ -89,6 +173,8 @@ static int fill_meta(fm_model *m, const fm_topo *t, fm_error *err)
         fm_error_set(err, FM_FAIL, "out of memory");
         return FM_FAIL;
     }
+    if (fill_limits(m, t, err))
+        return FM_FAIL;
     for (int b = 0; b < t->nbody; b++) {
         int i = fm_topo_dof_of_body(t, b);
         if (i < 0)
@@ -120,9 +206,8 @@ static int build_variant(fm_model *m, const fm_topo *t, int rigid,
     // statements, which it runs in fewer instructions than small chunks
     // and loops; gcc keeps the defaults (it is superlinear on big chunks)
     int tcc = opts->backend == FM_BACKEND_TCC;
-    fm_emit_opts eo = {tcc ? TCC_MAX_STMTS : 0};
-    if ((tcc ? fm_generate_expanded(t, rigid, &eo, &code, err)
-             : fm_generate(t, rigid, NULL, &code, err))) {
+    fm_emit_opts eo = {tcc ? TCC_MAX_STMTS : 0, tcc};
+    if (fm_generate(t, rigid, &eo, &code, err)) {
         fm_code_free(&code);
         return FM_FAIL;
     }
@@ -139,7 +224,7 @@ static int build_variant(fm_model *m, const fm_topo *t, int rigid,
     if (!(src = fm_code_source(&code, err)))
         goto done;
     if (opts->backend == FM_BACKEND_CC)
-        rc = fm_compile_cc(src, code.prefix, opts->cache_dir, opts->verbose,
+        rc = fm_compile_cc(src, code.prefix, opts->cache_dir, opts->progress,
                            k->fn, &m->code[rigid], &st->cc_built[rigid],
                            st->cc_path[rigid], sizeof st->cc_path[rigid], err);
     else
@@ -173,7 +258,7 @@ done:
 fm_model *fm_model_build(const fm_topo *t, const fm_load_opts *opts,
                          fm_load_stats *stats, fm_error *err)
 {
-    fm_load_opts dflt = {FM_BACKEND_TCC, NULL, 0};
+    fm_load_opts dflt = {FM_BACKEND_TCC, NULL, NULL};
     fm_load_stats scratch;
     if (!opts)
         opts = &dflt;
@@ -186,7 +271,8 @@ fm_model *fm_model_build(const fm_topo *t, const fm_load_opts *opts,
         return NULL;
     }
     m->backend = opts->backend;
-    if (fill_meta(m, t, err) || build_variant(m, t, 0, opts, stats, err) ||
+    if (fill_meta(m, t, err) || fill_frames(m, t, err) ||
+        build_variant(m, t, 0, opts, stats, err) ||
         build_variant(m, t, 1, opts, stats, err)) {
         fm_model_free(m);
         return NULL;

@@ -36,10 +36,12 @@ int fm_compile_tcc(const char *src, const char *prefix, fm_kernel fn[FM_NQUANT],
 
 /* build (or find in the cache) a shared object of src with the system
  * compiler, dlopen it and look up the kernels; *built tells which (may be
- * NULL); path (may be NULL) receives the shared object's path */
+ * NULL); path (may be NULL) receives the shared object's path; progress
+ * (may be NULL) hears of builds */
 int fm_compile_cc(const char *src, const char *prefix, const char *cache_dir,
-                  int verbose, fm_kernel fn[FM_NQUANT], void **code,
-                  int *built, char *path, size_t path_size, fm_error *err);
+                  const fm_progress *progress, fm_kernel fn[FM_NQUANT],
+                  void **code, int *built, char *path, size_t path_size,
+                  fm_error *err);
 
 /* the function `name` in code that fm_compile_tcc or fm_compile_cc
  * returned (for kernels beyond fm_quantity, PREFIX_mass_h); NULL if absent */

@@ -19,7 +19,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "base/clock.h"
 #include "base/out.h"
 #include "load/load.h"
 
@@ -190,7 +189,7 @@ static int cache_key(const char *src, uint64_t *key, fm_error *err)
 
 // write KEY.c and compile it into so_path through a temporary + rename
 static int build_so(const char *src, const char *c_path, const char *so_path,
-                    int verbose, fm_error *err)
+                    const fm_progress *progress, fm_error *err)
 {
     fm_out o;
     FILE *f = fm_out_open(&o, c_path, err);
@@ -224,10 +223,10 @@ static int build_so(const char *src, const char *c_path, const char *so_path,
     argv[n++] = "-lm";
     argv[n] = NULL;
 
-    double t0 = fm_now();
-    if (verbose)
-        fprintf(stderr, "flexmill: compiling %s with %s ...\n", c_path,
-                FM_SYSTEM_CC);
+    char stage[1200];
+    snprintf(stage, sizeof stage, "compiling %s with %s", c_path,
+             FM_SYSTEM_CC);
+    fm_progress_report(progress, stage, 0, 1);
     char msg[4096];
     int rc = run_capture(argv, msg, sizeof msg);
     if (rc != 0) {
@@ -243,8 +242,7 @@ static int build_so(const char *src, const char *c_path, const char *so_path,
                      strerror(errno));
         return FM_FAIL;
     }
-    if (verbose)
-        fprintf(stderr, "flexmill: compiled in %.2f s\n", fm_now() - t0);
+    fm_progress_report(progress, stage, 1, 1);
     return FM_OK;
 }
 
@@ -275,8 +273,9 @@ static int open_so(const char *so_path, const char *prefix,
 
 // cache hit: dlopen; miss: build through temporaries, then dlopen
 int fm_compile_cc(const char *src, const char *prefix, const char *cache_dir,
-                  int verbose, fm_kernel fn[FM_NQUANT], void **code,
-                  int *built, char *path, size_t path_size, fm_error *err)
+                  const fm_progress *progress, fm_kernel fn[FM_NQUANT],
+                  void **code, int *built, char *path, size_t path_size,
+                  fm_error *err)
 {
     char dir[1024], name[64], c_path[1100], so_path[1100];
     uint64_t key;
@@ -298,11 +297,12 @@ int fm_compile_cc(const char *src, const char *prefix, const char *cache_dir,
         if (open_so(so_path, prefix, fn, code, &scratch) == FM_OK)
             return FM_OK;
         // a damaged or foreign file under our key: rebuild it
-        if (verbose)
-            fprintf(stderr, "flexmill: cached %s unusable (%s), rebuilding\n",
-                    so_path, scratch.msg);
+        char note[2300];
+        snprintf(note, sizeof note, "cached %s unusable (%.1000s), rebuilding",
+                 so_path, scratch.msg);
+        fm_progress_report(progress, note, 0, 0);
     }
-    if (build_so(src, c_path, so_path, verbose, err))
+    if (build_so(src, c_path, so_path, progress, err))
         return FM_FAIL;
     if (built)
         *built = 1;

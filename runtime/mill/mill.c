@@ -257,11 +257,13 @@ static void set_reference(fm_mill *m, const double *xt, const double *yt)
 
 // what a cell held before the tooth now reading it came by: its last
 // sweep, or the one before when this tooth swept it on its current pass;
-// NULL if none
+// NULL if none.  *stamp is set on every path (-inf with NULL): an output
+// left unset on one path is what -O3 rightly warned about in chip_read
 static const double *cell_view(const fm_mill *m, const chipcell *c,
                                double phi, double *stamp)
 {
     double lim = phi - 0.5 * m->pitch;
+    *stamp = -INFINITY;
     if (c->stamp != -INFINITY && c->stamp <= lim) {
         *stamp = c->stamp;
         return c->c;

@@ -1,7 +1,8 @@
-/* stock.c: the tri-dexel workpiece: building, copying, the interval
- * algebra of one ray, and the point and segment queries.  Removal is in
- * stock_cut.c, the comparison with an ideal part in stock_compare.c, the
- * STL surface in stock_mesh.c. */
+/* stock.c: the tri-dexel workpiece: building, copying (shared blocks,
+ * copy-on-write: stock_impl.h), the interval algebra of one ray, and the
+ * point and segment queries.  Removal is in stock_cut.c, the comparison
+ * with an ideal part in stock_compare.c, the STL surface in
+ * stock_mesh.c. */
 #include "mill/stock_impl.h"
 
 #include <math.h>
@@ -13,17 +14,17 @@
 
 //---- one ray ----
 
-/* make room for at least need intervals; 0 or -1 */
+/* make room for at least need intervals; FM_OK or FM_FAIL */
 static int ray_reserve(fm_stock *s, fm_ray *r, int need)
 {
     int cap = r->cap ? r->cap : FM_RAY_INLINE;
     if (need <= cap)
-        return 0;
+        return FM_OK;
     int ncap = cap * 2 > need ? cap * 2 : need;
     double *p = malloc(sizeof(double) * 2 * (size_t)ncap);
     if (!p) {
         s->nomem = 1;
-        return -1;
+        return FM_FAIL;
     }
     memcpy(p, fm_ray_cv(r), sizeof(double) * 2 * (size_t)r->n);
     if (r->cap) {
@@ -33,7 +34,7 @@ static int ray_reserve(fm_stock *s, fm_ray *r, int need)
     r->u.heap = p;
     r->cap = ncap;
     s->heap_bytes += sizeof(double) * 2 * (size_t)ncap;
-    return 0;
+    return FM_OK;
 }
 
 /* back to inline storage once few enough intervals remain */
@@ -54,10 +55,10 @@ int fm_ray_subtract(fm_stock *s, fm_ray *r, double c0, double c1)
 {
     int n = r->n;
     if (n == 0 || !(c1 - c0 > FM_STOCK_EPS))
-        return 0;
+        return FM_OK;
     double *v = fm_ray_v(r);
     if (c1 <= v[0] || c0 >= v[2 * n - 1])
-        return 0;
+        return FM_OK;
     // intervals i0..i1 overlap the cut; everything else stays
     int i0 = 0;
     while (i0 < n && v[2 * i0 + 1] <= c0)
@@ -66,7 +67,7 @@ int fm_ray_subtract(fm_stock *s, fm_ray *r, double c0, double c1)
     while (i1 + 1 < n && v[2 * (i1 + 1)] < c1)
         i1++;
     if (i1 < i0)
-        return 0; // the cut lies in a gap
+        return FM_OK; // the cut lies in a gap
     double a = v[2 * i0], b = v[2 * i1 + 1];
     double piece[4];
     int np = 0;
@@ -82,17 +83,80 @@ int fm_ray_subtract(fm_stock *s, fm_ray *r, double c0, double c1)
     }
     int k = i1 - i0 + 1;
     if (k == 1 && np == 2 && c1 - c0 < FM_STOCK_MINCUT)
-        return 0;
+        return FM_OK;
     int nn = n - k + np;
-    if (ray_reserve(s, r, nn) < 0)
-        return -1;
+    if (ray_reserve(s, r, nn))
+        return FM_FAIL;
     v = fm_ray_v(r);
     memmove(v + 2 * (i0 + np), v + 2 * (i1 + 1),
             sizeof(double) * 2 * (size_t)(n - i1 - 1));
     memcpy(v + 2 * i0, piece, sizeof(double) * 2 * (size_t)np);
     r->n = nn;
     ray_shrink(s, r);
-    return 0;
+    return FM_OK;
+}
+
+//---- blocks of rays ----
+
+/* drop one reference to b; the last one frees the block and the heap
+ * arrays of its rays */
+static void block_release(fm_rblock *b)
+{
+    if (!b || atomic_fetch_sub_explicit(&b->refs, 1, memory_order_acq_rel) != 1)
+        return;
+    for (int i = 0; i < FM_RBLOCK; i++)
+        if (b->ray[i].cap)
+            free(b->ray[i].u.heap);
+    free(b);
+}
+
+/* a private copy of b with one reference: heap rays get arrays of their
+ * own; NULL when out of memory */
+static fm_rblock *block_clone(const fm_rblock *b)
+{
+    fm_rblock *c = malloc(sizeof *c);
+    if (!c)
+        return NULL;
+    memcpy(c->ray, b->ray, sizeof c->ray);
+    atomic_init(&c->refs, 1);
+    for (int i = 0; i < FM_RBLOCK; i++) {
+        fm_ray *r = &c->ray[i];
+        if (!r->cap)
+            continue;
+        double *p = malloc(sizeof(double) * 2 * (size_t)r->cap);
+        if (!p) {
+            // the rest still point into b: drop them, then free
+            for (int k = i; k < FM_RBLOCK; k++)
+                c->ray[k].cap = c->ray[k].n = 0;
+            block_release(c);
+            return NULL;
+        }
+        memcpy(p, r->u.heap, sizeof(double) * 2 * (size_t)r->n);
+        r->u.heap = p;
+    }
+    return c;
+}
+
+/* the block is this stock's alone: another reference can only appear by
+ * copying this stock, which is not done while it is cut */
+static int block_private(const fm_rblock *b)
+{
+    return atomic_load_explicit(&b->refs, memory_order_acquire) == 1;
+}
+
+fm_ray *fm_fam_ray_w(fm_stock *s, fm_family *f, size_t k)
+{
+    fm_rblock **bp = &f->blk[k >> FM_RBLOCK_SHIFT];
+    if (!block_private(*bp)) {
+        fm_rblock *c = block_clone(*bp);
+        if (!c) {
+            s->nomem = 1;
+            return NULL;
+        }
+        block_release(*bp);
+        *bp = c;
+    }
+    return &(*bp)->ray[k & (FM_RBLOCK - 1)];
 }
 
 //---- building ----
@@ -156,15 +220,22 @@ fm_stock *fm_stock_block(const double lo[3], const double hi[3],
         f->nu = n[f->u];
         f->nv = n[f->v];
         size_t nr = (size_t)f->nu * (size_t)f->nv;
-        f->ray = malloc(sizeof(fm_ray) * nr);
-        if (!f->ray)
+        f->nblk = (nr + FM_RBLOCK - 1) / FM_RBLOCK;
+        f->blk = calloc(f->nblk, sizeof *f->blk);
+        if (!f->blk)
             goto nomem;
-        for (size_t k = 0; k < nr; k++) {
-            f->ray[k].n = 1;
-            f->ray[k].cap = 0;
-            f->ray[k].u.in[0] = lo[a];
-            f->ray[k].u.in[1] = hi[a];
-            f->ray[k].u.in[2] = f->ray[k].u.in[3] = 0;
+        for (size_t ib = 0; ib < f->nblk; ib++) {
+            fm_rblock *b = f->blk[ib] = malloc(sizeof *b);
+            if (!b)
+                goto nomem;
+            atomic_init(&b->refs, 1);
+            memset(b->ray, 0, sizeof b->ray);
+            // rays past nr (in the last block) stay empty and unused
+            for (size_t i = 0; i < FM_RBLOCK && ib * FM_RBLOCK + i < nr; i++) {
+                b->ray[i].n = 1;
+                b->ray[i].u.in[0] = lo[a];
+                b->ray[i].u.in[1] = hi[a];
+            }
         }
     }
     return s;
@@ -174,26 +245,23 @@ nomem:
     return NULL;
 }
 
-/* the rays, their heap arrays, the coordinates */
+/* the blocks (each freed by its last holder), the coordinates */
 void fm_stock_free(fm_stock *s)
 {
     if (!s)
         return;
     for (int a = 0; a < 3; a++) {
         fm_family *f = &s->fam[a];
-        if (f->ray) {
-            size_t nr = (size_t)f->nu * (size_t)f->nv;
-            for (size_t k = 0; k < nr; k++)
-                if (f->ray[k].cap)
-                    free(f->ray[k].u.heap);
-        }
-        free(f->ray);
+        for (size_t ib = 0; f->blk && ib < f->nblk; ib++)
+            block_release(f->blk[ib]);
+        free(f->blk);
         free(s->c[a]);
     }
     free(s);
 }
 
-/* a deep copy: heap rays get arrays of their own */
+/* a deep copy in meaning: the blocks are shared, and copied by the first
+ * cut that writes into one (fm_fam_ray_w) */
 fm_stock *fm_stock_copy(const fm_stock *src)
 {
     fm_stock *s = calloc(1, sizeof *s);
@@ -202,7 +270,7 @@ fm_stock *fm_stock_copy(const fm_stock *src)
     *s = *src;
     for (int a = 0; a < 3; a++) {
         s->c[a] = NULL;
-        s->fam[a].ray = NULL;
+        s->fam[a].blk = NULL;
     }
     for (int a = 0; a < 3; a++) {
         s->c[a] = malloc(sizeof(double) * (size_t)s->n[a]);
@@ -211,25 +279,13 @@ fm_stock *fm_stock_copy(const fm_stock *src)
         memcpy(s->c[a], src->c[a], sizeof(double) * (size_t)s->n[a]);
         const fm_family *g = &src->fam[a];
         fm_family *f = &s->fam[a];
-        size_t nr = (size_t)f->nu * (size_t)f->nv;
-        f->ray = malloc(sizeof(fm_ray) * nr);
-        if (!f->ray)
+        f->blk = malloc(sizeof *f->blk * f->nblk);
+        if (!f->blk)
             goto nomem;
-        memcpy(f->ray, g->ray, sizeof(fm_ray) * nr);
-        for (size_t k = 0; k < nr; k++) {
-            fm_ray *r = &f->ray[k];
-            if (!r->cap)
-                continue;
-            double *p = malloc(sizeof(double) * 2 * (size_t)r->cap);
-            if (!p) {
-                // the rest still point into src: make them empty, then free
-                for (size_t m = k; m < nr; m++)
-                    if (f->ray[m].cap)
-                        f->ray[m].cap = 0, f->ray[m].n = 0;
-                goto nomem;
-            }
-            memcpy(p, r->u.heap, sizeof(double) * 2 * (size_t)r->n);
-            r->u.heap = p;
+        for (size_t ib = 0; ib < f->nblk; ib++) {
+            f->blk[ib] = g->blk[ib];
+            atomic_fetch_add_explicit(&f->blk[ib]->refs, 1,
+                                      memory_order_relaxed);
         }
     }
     return s;
@@ -270,6 +326,25 @@ size_t fm_stock_bytes(const fm_stock *s)
     return b;
 }
 
+/* the tables, the coordinates, and the blocks no other stock holds */
+size_t fm_stock_own_bytes(const fm_stock *s)
+{
+    size_t b = sizeof *s;
+    for (int a = 0; a < 3; a++) {
+        const fm_family *f = &s->fam[a];
+        b += sizeof(double) * (size_t)s->n[a] + sizeof *f->blk * f->nblk;
+        for (size_t ib = 0; ib < f->nblk; ib++) {
+            const fm_rblock *k = f->blk[ib];
+            if (!block_private(k))
+                continue;
+            b += sizeof *k;
+            for (int i = 0; i < FM_RBLOCK; i++)
+                b += sizeof(double) * 2 * (size_t)k->ray[i].cap;
+        }
+    }
+    return b;
+}
+
 /* the mean of the three families' integrals */
 double fm_stock_volume(const fm_stock *s)
 {
@@ -282,7 +357,7 @@ double fm_stock_volume(const fm_stock *s)
         size_t nr = (size_t)f->nu * (size_t)f->nv;
         double len = 0;
         for (size_t k = 0; k < nr; k++) {
-            const fm_ray *r = &f->ray[k];
+            const fm_ray *r = fm_fam_ray(f, k);
             const double *v = fm_ray_cv(r);
             for (int m = 0; m < r->n; m++)
                 len += v[2 * m + 1] - v[2 * m];
@@ -300,7 +375,7 @@ static const fm_ray *nearest_ray(const fm_stock *s, int a, const double x[3])
     int iv = fm_stock_cell(s, f->v, x[f->v]);
     if (iu < 0 || iv < 0)
         return NULL;
-    return &f->ray[(size_t)iu + (size_t)f->nu * (size_t)iv];
+    return fm_fam_ray(f, (size_t)iu + (size_t)f->nu * (size_t)iv);
 }
 
 /* inside by the family whose nearest ray sees a boundary closest */
@@ -416,7 +491,7 @@ double fm_stock_material_along(const fm_stock *s, const double x[3],
         double te = tnext[k] < t1 ? tnext[k] : t1;
         if (te > t) {
             const fm_ray *r =
-                &f->ray[(size_t)idx[0] + (size_t)f->nu * (size_t)idx[1]];
+                fm_fam_ray(f, (size_t)idx[0] + (size_t)f->nu * (size_t)idx[1]);
             double sa = x[a] + t * dir[a], sb = x[a] + te * dir[a];
             if (sa > sb) {
                 double tmp = sa;

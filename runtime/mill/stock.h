@@ -19,6 +19,10 @@ typedef struct fm_stock fm_stock;
  * (rays through cell centres); NULL and err on bad sizes or memory */
 fm_stock *fm_stock_block(const double lo[3], const double hi[3],
                          double spacing, fm_error *err);
+/* a copy that behaves as a deep copy (cutting one never changes the
+ * other); cheap: the copies share the rays' storage in blocks, and a cut
+ * copies a block before it writes into one that is shared.  NULL when out
+ * of memory.  Stocks sharing blocks may live in different threads. */
 fm_stock *fm_stock_copy(const fm_stock *s);
 void fm_stock_free(fm_stock *s);
 
@@ -54,8 +58,10 @@ double fm_stock_volume(const fm_stock *s);
 /* bounding box and spacing */
 void fm_stock_bounds(const fm_stock *s, double lo[3], double hi[3],
                      double *spacing);
-/* memory held, bytes */
+/* memory the stock would hold alone, bytes */
 size_t fm_stock_bytes(const fm_stock *s);
+/* memory it holds that no other stock shares: what a checkpoint costs */
+size_t fm_stock_own_bytes(const fm_stock *s);
 
 /* eq. 11: compare a simulated workpiece with the ideal one (same grids).
  * For every ray and every interval end, the signed deviation along the ray

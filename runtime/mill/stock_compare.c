@@ -92,7 +92,7 @@ int fm_stock_compare(const fm_stock *actual, const fm_stock *ideal,
         for (int iv = 0; iv < fa->nv; iv++) {
             for (int iu = 0; iu < fa->nu; iu++) {
                 size_t k = (size_t)iu + (size_t)fa->nu * (size_t)iv;
-                const fm_ray *ra = &fa->ray[k], *ri = &fi->ray[k];
+                const fm_ray *ra = fm_fam_ray(fa, k), *ri = fm_fam_ray(fi, k);
                 if (ra->n != ri->n) {
                     diff->topo[a]++;
                     sum_abs += sym_diff(ra, ri);

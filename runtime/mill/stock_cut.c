@@ -485,15 +485,16 @@ static void cut_translation(fm_stock *s, const double P0[3],
                 ju0 = ju0 > iu0 ? ju0 : iu0;
                 ju1 = ju1 < iu1 ? ju1 : iu1;
             }
-            fm_ray *row = f->ray + (size_t)f->nu * (size_t)iv;
+            size_t row = (size_t)f->nu * (size_t)iv;
             for (int iu = ju0; iu <= ju1; iu++) {
-                fm_ray *ray = row + iu;
                 // most rays in the box hold no material where the tool is
-                if (!ray_has(ray, lo[a], hi[a]))
+                if (!ray_has(fm_fam_ray(f, row + iu), lo[a], hi[a]))
                     continue;
                 o[u] = s->c[u][iu];
                 double s0, s1;
-                if (ray_sweep(&sw, o, &s0, &s1))
+                fm_ray *ray;
+                if (ray_sweep(&sw, o, &s0, &s1) &&
+                    (ray = fm_fam_ray_w(s, f, row + iu)))
                     fm_ray_subtract(s, ray, s0, s1);
             }
         }

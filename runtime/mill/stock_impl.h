@@ -6,9 +6,21 @@
  * three families: the ray of family a at (iu, iv) runs along axis a through
  * (c[u][iu], c[v][iv]), so a lattice edge along a IS a stretch of an a-ray
  * and the mesher can put its vertices on exact ray ends.
+ *
+ * Checkpoints are cheap: the rays of a family are stored in blocks of
+ * FM_RBLOCK consecutive rays (row segments), and copies of a stock share
+ * their blocks by reference count.  A block is copied only when a cut is
+ * about to write into it while another stock still holds it
+ * (copy-on-write), so a copy costs a table of pointers, and the stocks
+ * then grow apart by the blocks their cuts touch.  Rays are read with
+ * fm_fam_ray and written only through fm_fam_ray_w, which un-shares.
+ * Several threads may read, copy and free stocks that share blocks; one
+ * stock is not cut by two threads at once, nor copied while it is cut.
  */
 #ifndef FM_STOCK_IMPL_H
 #define FM_STOCK_IMPL_H
+
+#include <stdatomic.h>
 
 #include "mill/stock.h"
 
@@ -36,11 +48,24 @@ typedef struct fm_ray {
     } u;
 } fm_ray;
 
+/* rays per block: a power of two (64 rays: 2.5 KB) */
+#define FM_RBLOCK_SHIFT 6
+#define FM_RBLOCK (1 << FM_RBLOCK_SHIFT)
+
+/* FM_RBLOCK consecutive rays, shared by every stock that holds it; the
+ * heap arrays of its rays belong to the block */
+typedef struct fm_rblock {
+    atomic_int refs; /* stocks holding the block */
+    fm_ray ray[FM_RBLOCK];
+} fm_rblock;
+
 /* the rays along one axis; u < v are the two other axes */
 typedef struct fm_family {
     int axis, u, v;
     int nu, nv;
-    fm_ray *ray; /* nu * nv, index iu + nu * iv */
+    fm_rblock **blk; /* ray k = iu + nu * iv is blk[k / FM_RBLOCK]->ray[k %
+                        FM_RBLOCK]; nblk blocks, the last one partly used */
+    size_t nblk;
 } fm_family;
 
 struct fm_stock {
@@ -64,8 +89,18 @@ static inline const double *fm_ray_cv(const fm_ray *r)
     return r->cap ? r->u.heap : r->u.in;
 }
 
-/* remove [c0, c1] from the ray; 0, or -1 when the ray cannot grow (then
- * the ray is unchanged and s->nomem is set) */
+/* ray k of a family, for reading */
+static inline const fm_ray *fm_fam_ray(const fm_family *f, size_t k)
+{
+    return &f->blk[k >> FM_RBLOCK_SHIFT]->ray[k & (FM_RBLOCK - 1)];
+}
+
+/* ray k of a family of s, for writing: its block is first copied if
+ * another stock shares it.  NULL when out of memory (s->nomem is set) */
+fm_ray *fm_fam_ray_w(fm_stock *s, fm_family *f, size_t k);
+
+/* remove [c0, c1] from the ray (from fm_fam_ray_w); FM_OK, or FM_FAIL when
+ * the ray cannot grow (then the ray is unchanged and s->nomem is set) */
 int fm_ray_subtract(fm_stock *s, fm_ray *r, double c0, double c1);
 
 /* index of the cell (= ray) containing coordinate x along axis a, or -1

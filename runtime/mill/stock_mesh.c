@@ -46,7 +46,7 @@ static double node_x(const fm_stock *s, int a, int I)
 static const fm_ray *ray_at(const fm_stock *s, int a, int iu, int iv)
 {
     const fm_family *f = &s->fam[a];
-    return &f->ray[(size_t)iu + (size_t)f->nu * (size_t)iv];
+    return fm_fam_ray(f, (size_t)iu + (size_t)f->nu * (size_t)iv);
 }
 
 /* the votes of one x-ray (or y-ray) for the nodes it passes, added to

@@ -43,28 +43,6 @@ static fm_axis_stats acc_done(const acc *a)
 
 //---- geometry of the nominal path ----
 
-// the cutter of the job with its tip at x
-static void cyl_at(const fm_job *j, const double *x, fm_cyl *c)
-{
-    memcpy(c->tip, x, sizeof c->tip);
-    c->axis[0] = 0, c->axis[1] = 0, c->axis[2] = 1;
-    c->r = j->mill.tool.diameter / 2;
-    c->len = j->mill.tool.flute_len;
-}
-
-// the block minus the volume the nominal path sweeps: one exact sweep per
-// move
-static void cut_ideal(const fm_job *j, fm_stock *ideal)
-{
-    fm_cyl a, b;
-    cyl_at(j, j->path.start, &a);
-    for (int i = 0; i < j->path.n; i++) {
-        cyl_at(j, j->path.move[i].to, &b);
-        fm_stock_cut(ideal, &a, &b);
-        a = b;
-    }
-}
-
 // length of [a0, a1] inside [b0, b1]
 static double overlap(double a0, double a1, double b0, double b1)
 {
@@ -106,7 +84,7 @@ static void expected_volume(const fm_job *j, fm_run *r)
 
 // the ideal workpiece, then the pass step by step on the real one
 int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
-               int progress, fm_error *err)
+               const fm_progress *progress, fm_error *err)
 {
     memset(r, 0, sizeof *r);
     double t0 = fm_now();
@@ -119,7 +97,7 @@ int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
         return -1;
     }
     r->vol_block = fm_stock_volume(r->stock);
-    cut_ideal(j, r->ideal);
+    fm_job_cut_ideal(j, r->ideal);
     r->vol_ideal_removed = r->vol_block - fm_stock_volume(r->ideal);
     expected_volume(j, r);
     double t1 = fm_now();
@@ -161,14 +139,11 @@ int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
         }
         if (fn)
             fn(ctx, t, phi, &o);
-        if (progress && (i % report == 0 || i == r->steps - 1))
-            fprintf(stderr, "\rmill: step %ld/%ld (%.0f%%), t = %.4f s",
-                    i + 1, r->steps, 100.0 * (i + 1) / r->steps, t);
+        if (i % report == 0 || i == r->steps - 1)
+            fm_progress_report(progress, "mill", i + 1, r->steps);
     }
     fm_mill_finish(m);
     fm_mill_free(m);
-    if (progress)
-        fprintf(stderr, "\n");
     for (int k = 0; k < 3; k++) {
         r->force[k] = acc_done(&all[k]);
         r->force_cut[k] = acc_done(&cut[k]);

@@ -31,8 +31,10 @@ typedef struct fm_run {
 typedef void (*fm_run_step_fn)(void *ctx, double t, double phi,
                                const fm_mill_out *o);
 
+/* mill j into r (fm_run_free releases it); progress (may be NULL) hears
+ * of the steps as stage "mill".  FM_OK, or FM_FAIL / FM_BADINPUT and err */
 int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
-               int progress, fm_error *err);
+               const fm_progress *progress, fm_error *err);
 void fm_run_free(fm_run *r);
 
 #endif

@@ -1,0 +1,42 @@
+# The paper's operation (section 4) cut by the 200 kg tool mass on x/y springs (paper section 4.1):
+# face milling of the Al6060 stand-in, D10 mm, 2 teeth, 30 deg helix,
+# half immersion (a_e = 5 mm), a_p = 2 mm, 11250 rpm, 0.13 mm/tooth, one
+# down-milling pass along y (M3) that starts and ends outside the material.
+# The machined wall is the block's x = 5 mm face (its normal is +x in the
+# stock frame); see jobs/face-milling.yaml for the milling sections.
+# Units: mm, deg, mm/min, mm/s^2 (docs/job-format.md).
+tool:
+  diameter: 10
+  teeth: 2
+  helix: 30
+  flute_length: 20
+material: ../models/materials/al6060.yaml
+spindle:
+  rpm: 11250
+  direction: M3
+feed_per_tooth: 0.13
+stock:
+  min: [0, 0, -10]
+  max: [30, 100, 0]
+  spacing: 0.1
+  # the middle of the pass, (0, 50, -2) in the stock frame, at the TCP of
+  # the model's pose 'milling'
+  placement: {position: [0, -50, 2], rpy: [0, 0, 0]}
+path:
+  start: [0, -8, -2]
+  moves:
+    - to: [0, 108, -2]
+simulation:
+  step: 1            # deg of spindle rotation per time step
+  slice: 0.1
+  bins: 180
+  removal_every: 360
+robot:
+  model: ../models/toolmass.yaml
+  pose: milling        # the IK's start and the tool orientation of the pass
+  task: [x, y]
+controller:
+  # the support moves kinematically along the target (paper section 4.1)
+  drive: prescribed
+integrator:
+  accel: 2000        # mm/s^2: the feed ramps up and down at each corner

@@ -1,0 +1,279 @@
+/* run.c: one simulated pass of a robot milling job, and its machining
+ * error (the virtual machining run of paper Fig. 1, which the
+ * compensation repeats).
+ *
+ * The nodes come from the job's path (feeds, acceleration ramps; traj/)
+ * at the orientation of the job's named pose, or from the caller.  The
+ * error of a step is the simulated TCP minus the target; "in matter"
+ * means a tooth cut at that step, and the wall normal is the horizontal
+ * direction, square to the feed, on whose side the ideal workpiece keeps
+ * material: the machined wall.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/clock.h"
+#include "base/se3.h"
+#include "sim/simjob.h"
+
+typedef struct acc {
+    double max, sq, sum;
+    long n;
+} acc;
+
+// one sample into max |v|, sum of squares, sum
+static void acc_add(acc *a, double v)
+{
+    a->max = fmax(a->max, fabs(v));
+    a->sq += v * v;
+    a->sum += v;
+    a->n++;
+}
+
+static fm_stat acc_done(const acc *a)
+{
+    fm_stat s = {a->max, 0, 0, a->n};
+    if (a->n) {
+        s.rms = sqrt(a->sq / a->n);
+        s.mean = a->sum / a->n;
+    }
+    return s;
+}
+
+// parameters: the model's defaults, then the job's overrides
+static int set_params(fm_simrun *r, fm_error *err)
+{
+    const fm_model *m = r->model;
+    r->param = malloc((m->nparam + 1) * sizeof *r->param);
+    if (!r->param) {
+        fm_error_set(err, FM_FAIL, "out of memory");
+        return FM_FAIL;
+    }
+    memcpy(r->param, m->param_default, m->nparam * sizeof *r->param);
+    for (int i = 0; i < r->sj->nparam; i++) {
+        int k = fm_model_param(m, r->sj->param_name[i]);
+        if (k < 0) {
+            fm_error_at(err, r->sj->job.file, r->sj->param_line[i],
+                        r->sj->param_col[i], "model '%s' has no parameter "
+                        "'%s'", m->name, r->sj->param_name[i]);
+            return FM_BADINPUT;
+        }
+        r->param[k] = r->sj->param_value[i];
+    }
+    return FM_OK;
+}
+
+// the pose of the pass: IK start and TCP orientation; its tool axis must
+// be the stock's z (the milling model cuts along the stock's z)
+static int pose_of_pass(fm_simrun *r, fm_error *err)
+{
+    const fm_model *m = r->model;
+    const fm_simjob *sj = r->sj;
+    int k = sj->pose[0] ? fm_model_pose(m, sj->pose) : (m->npose ? 0 : -1);
+    if (sj->pose[0] && k < 0) {
+        fm_error_set(err, FM_BADINPUT, "%s: robot.pose: model '%s' has no "
+                     "pose '%s'", sj->job.file, m->name, sj->pose);
+        return FM_BADINPUT;
+    }
+    for (int i = 0; i < m->nact; i++)
+        r->q_pose[i] = k >= 0 ? m->pose_q[k * m->nact + i] : 0;
+    double pose[12], *w = malloc((m->rigid.nwork + 1) * sizeof *w);
+    if (!w) {
+        fm_error_set(err, FM_FAIL, "out of memory");
+        return FM_FAIL;
+    }
+    m->rigid.fn[FM_TCP_POSE](r->q_pose, NULL, r->param, pose, w);
+    free(w);
+    memcpy(r->R_tcp, pose + 3, sizeof r->R_tcp);
+    double Rpl[9];
+    fm_so3_from_rpy(sj->job.placement + 3, Rpl);
+    // TCP z (towards the tip) against the stock's -z
+    double c = -(pose[5] * Rpl[2] + pose[8] * Rpl[5] + pose[11] * Rpl[8]);
+    if (!(c > cos(1.0 * M_PI / 180))) {
+        fm_error_set(err, FM_BADINPUT, "%s: the tool axis of pose '%s' is "
+                     "%.1f deg from the stock's z axis: the milling model "
+                     "cuts along the stock's z (turn the stock with "
+                     "stock.placement)", sj->job.file,
+                     k >= 0 ? m->pose_name[k] : "q = 0",
+                     acos(fmax(-1, fmin(1, c))) * 180 / M_PI);
+        return FM_BADINPUT;
+    }
+    return FM_OK;
+}
+
+int fm_simrun_init(fm_simrun *r, const fm_simjob *sj, const fm_model *m,
+                   const fm_traj *traj, fm_error *err)
+{
+    memset(r, 0, sizeof *r);
+    r->sj = sj;
+    r->model = m;
+    const fm_job *j = &sj->job;
+    int rc;
+    if ((rc = set_params(r, err)) || (rc = pose_of_pass(r, err)))
+        goto fail;
+    if (!sj->task_given && m->nact != 6) {
+        fm_error_set(err, FM_BADINPUT, "%s: robot.task is required for a "
+                     "robot with %d actuated DOFs (e.g. task: [x, y])",
+                     j->file, m->nact);
+        rc = FM_BADINPUT;
+        goto fail;
+    }
+    if (sj->drive == FM_DRIVE_TORQUE && sj->ngain != 1 &&
+        sj->ngain != m->nact) {
+        fm_error_set(err, FM_BADINPUT, "%s: controller gains: %d values for "
+                     "%d actuated DOFs", j->file, sj->ngain, m->nact);
+        rc = FM_BADINPUT;
+        goto fail;
+    }
+    if (traj)
+        rc = fm_traj_copy(&r->traj, traj, err);
+    else {
+        double Rpl[9], Rtool[9];
+        fm_so3_from_rpy(j->placement + 3, Rpl);
+        fm_so3_tmul(Rpl, r->R_tcp, Rtool);
+        rc = fm_traj_from_path(&r->traj, &j->path, j->placement, Rtool,
+                               sj->accel, err);
+    }
+    if (rc != FM_OK)
+        goto fail;
+    r->t_end = r->traj.node[r->traj.n - 1].t;
+    r->stock = fm_stock_block(j->stock_lo, j->stock_hi, j->spacing, err);
+    if (!r->stock || !(r->ideal = fm_stock_copy(r->stock))) {
+        fm_error_set(err, FM_FAIL, "out of memory (workpiece)");
+        rc = FM_FAIL;
+        goto fail;
+    }
+    fm_job_cut_ideal(j, r->ideal);
+    return FM_OK;
+fail:
+    fm_simrun_free(r);
+    return rc;
+}
+
+void fm_simrun_free(fm_simrun *r)
+{
+    free(r->param);
+    fm_traj_free(&r->traj);
+    fm_stock_free(r->stock);
+    fm_stock_free(r->ideal);
+    memset(r, 0, sizeof *r);
+}
+
+// the target: a sample of the nodes
+static void target(void *ctx, double t, fm_target *x)
+{
+    fm_traj_sample(ctx, t, x);
+}
+
+// the unit wall normal (base frame) at a step: square to the feed and to
+// the tool axis, towards the side where the ideal workpiece has material;
+// zero when neither side or both have (entry, slotting, rest)
+static void wall_normal(const fm_simrun *r, const double Rpl[9],
+                        const fm_sim_out *o, double nrm[3])
+{
+    const fm_job *j = &r->sj->job;
+    double f[3], p[3], d[3], side[3], x[3];
+    memset(nrm, 0, 3 * sizeof *nrm);
+    fm_so3_tapply(Rpl, o->target.pd, f);
+    double fl = hypot(f[0], f[1]);
+    if (fl <= 0)
+        return;
+    for (int i = 0; i < 3; i++)
+        d[i] = o->target.p[i] - j->placement[i];
+    fm_so3_tapply(Rpl, d, p);
+    side[0] = -f[1] / fl, side[1] = f[0] / fl, side[2] = 0;
+    double reach = j->mill.tool.diameter / 2 + 2 * j->spacing;
+    int in[2];
+    for (int s = 0; s < 2; s++) {
+        double sg = s ? -1 : 1;
+        for (int i = 0; i < 3; i++)
+            x[i] = p[i] + sg * reach * side[i];
+        x[2] += 0.5 * j->spacing; // just above the tip: inside the cut
+        in[s] = fm_stock_inside(r->ideal, x);
+    }
+    if (in[0] == in[1])
+        return;
+    if (in[1])
+        side[0] = -side[0], side[1] = -side[1];
+    fm_so3_apply(Rpl, side, nrm);
+}
+
+int fm_simrun_run(fm_simrun *r, fm_simrun_fn fn, void *ctx,
+                  const fm_progress *progress, fm_error *err)
+{
+    const fm_simjob *sj = r->sj;
+    const fm_job *j = &sj->job;
+    const fm_model *m = r->model;
+    double t0 = fm_now();
+    double kp[FM_SIM_MAXACT], kd[FM_SIM_MAXACT];
+    for (int i = 0; i < m->nact; i++) {
+        kp[i] = sj->kp[sj->ngain > 1 ? i : 0];
+        kd[i] = sj->kd[sj->ngain > 1 ? i : 0];
+    }
+    fm_sim_cfg c;
+    fm_sim_cfg_defaults(&c);
+    c.model = m;
+    c.param = r->param;
+    c.target = target;
+    c.target_ctx = &r->traj;
+    if (sj->task_given)
+        c.task = sj->task;
+    else
+        c.task = (fm_task){6, {0, 1, 2, 3, 4, 5}};
+    c.drive = sj->drive;
+    c.kp = kp;
+    c.kd = kd;
+    c.period = sj->period;
+    c.q_guess = r->q_pose;
+    c.equilibrium = sj->equilibrium;
+    c.omega = j->rpm * 2 * M_PI / 60;
+    c.dt = j->step / c.omega;
+    c.t0 = r->traj.node[0].t;
+    c.rtol = sj->rtol;
+    c.atol_q = sj->atol_q;
+    c.atol_v = sj->atol_v;
+    c.mill_cfg = &j->mill;
+    c.stock = r->stock;
+    memcpy(c.placement, j->placement, sizeof c.placement);
+    fm_sim *s = fm_sim_new(&c, err);
+    if (!s)
+        return err->code ? err->code : FM_FAIL;
+
+    double Rpl[9];
+    fm_so3_from_rpy(j->placement + 3, Rpl);
+    long nsteps = (long)ceil((r->t_end - c.t0) / c.dt - 1e-9);
+    long report = nsteps / 100 + 1;
+    acc an = {0}, a3 = {0};
+    fm_sim_out o;
+    int rc = FM_OK;
+    fm_sim_current(s, &o);
+    for (long k = 0; k <= nsteps; k++) {
+        if (k > 0 && (rc = fm_sim_step(s, &o, err)) != FM_OK)
+            break;
+        double dev[3], nrm[3], dn = 0;
+        for (int i = 0; i < 3; i++)
+            dev[i] = o.tcp[i] - o.target.p[i];
+        int in = o.engaged > 0;
+        if (in) {
+            wall_normal(r, Rpl, &o, nrm);
+            dn = dev[0] * nrm[0] + dev[1] * nrm[1] + dev[2] * nrm[2];
+            acc_add(&an, dn);
+            acc_add(&a3, sqrt(dev[0] * dev[0] + dev[1] * dev[1] +
+                              dev[2] * dev[2]));
+            r->steps_cut++;
+        }
+        if (fn)
+            fn(ctx, r, &o, dev, dn, in);
+        r->steps++;
+        if (k % report == 0 || k == nsteps)
+            fm_progress_report(progress, "simulate", k, nsteps);
+    }
+    fm_sim_finish(s);
+    fm_sim_get_stats(s, &r->st);
+    fm_sim_free(s);
+    r->dev_n = acc_done(&an);
+    r->dev_3d = acc_done(&a3);
+    r->secs = fm_now() - t0;
+    return rc;
+}
