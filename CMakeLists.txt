@@ -21,6 +21,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(FM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FM_TSAN "Build with ThreadSanitizer (not together with FM_SANITIZE)" OFF)
 # a developer and CI setting (scripts/test.sh turns it on): a user's newer
 # compiler may warn where ours does not, which must not break their build
 option(FM_WERROR "Treat warnings as errors" OFF)
@@ -34,11 +35,18 @@ if(FM_SANITIZE)
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(FM_TSAN)
+  if(FM_SANITIZE)
+    message(FATAL_ERROR "FM_TSAN and FM_SANITIZE exclude each other")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 # what the benchmarks and `flexmill --version` report they were built with
 string(TOUPPER "${CMAKE_BUILD_TYPE}" FM_BUILD_TYPE_UC)
 string(STRIP "${CMAKE_C_FLAGS} ${CMAKE_C_FLAGS_${FM_BUILD_TYPE_UC}}" FM_BUILD_FLAGS)
 set(FM_BUILD_INFO FM_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
-    FM_BUILD_FLAGS="${FM_BUILD_FLAGS}$<$<BOOL:${FM_SANITIZE}>: -fsanitize=address,undefined>"
+    FM_BUILD_FLAGS="${FM_BUILD_FLAGS}$<$<BOOL:${FM_SANITIZE}>: -fsanitize=address,undefined>$<$<BOOL:${FM_TSAN}>: -fsanitize=thread>"
     FM_BUILD_CC="${CMAKE_C_COMPILER_ID} ${CMAKE_C_COMPILER_VERSION}")
 
 #---- dependencies: Debian packages only (scripts/setup.sh installs them) ----

@@ -6,4 +6,5 @@ file(GLOB FMBASE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 add_library(fmbase STATIC ${FMBASE_SOURCES})
 # path-qualified includes: "base/out.h"
 target_include_directories(fmbase PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(fmbase PUBLIC PkgConfig::YAML m)
+find_package(Threads REQUIRED)
+target_link_libraries(fmbase PUBLIC PkgConfig::YAML m Threads::Threads)

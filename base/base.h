@@ -44,6 +44,15 @@ void fm_error_at(fm_error *e, const char *file, int line, int col,
 /* make e reusable for the next operation (an fm_error holds the first
  * failure of one operation; reset it before reusing it) */
 void fm_error_reset(fm_error *e);
+/* the code to return after a callee failed with e: e->code, or FM_FAIL
+ * if nothing was recorded (e may be NULL) */
+int fm_error_code(const fm_error *e);
+
+/* the text of errno value errnum, thread-safe (strerror_r, GNU or XSI):
+ * buf or a static string; FM_STRERROR gives it a buffer that lives to the
+ * end of the enclosing block, for use in a message */
+const char *fm_strerror(int errnum, char *buf, size_t size);
+#define FM_STRERROR(errnum) fm_strerror((errnum), (char[160]){0}, 160)
 
 /*---- progress ----*/
 

@@ -5,8 +5,10 @@
 
 #include "base/ident.h"
 
-// C11 keywords, the arguments of every generated kernel, the math.h names
-// the generated code may call, and macros it may see
+// the one list of words no name may take: C11 keywords, the arguments of
+// every generated kernel, the math.h functions the generated code may
+// call, the macros of <math.h> (which would expand inside a declaration)
+// and of the generated code, and names of the C library it may see
 static const char *const reserved[] = {
     "auto", "break", "case", "char", "const", "continue", "default", "do",
     "double", "else", "enum", "extern", "float", "for", "goto", "if",
@@ -17,11 +19,22 @@ static const char *const reserved[] = {
     "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh",
     "tanh", "exp", "exp2", "log", "log2", "log10", "pow", "sqrt", "cbrt",
     "hypot", "fabs", "floor", "ceil", "fmod", "round", "trunc", "fmin",
-    "fmax", "fma", "copysign", "sincos", "isnan", "isinf", "isfinite",
-    "signbit", "main", "NULL", "NAN", "INFINITY", "HUGE_VAL", "M_PI",
-    "errno", "size_t", "math",
+    "fmax", "fma", "copysign", "sincos",
+    "NAN", "INFINITY", "HUGE", "HUGE_VAL", "HUGE_VALF", "HUGE_VALL",
+    "MAXFLOAT", "DOMAIN", "SING", "OVERFLOW", "UNDERFLOW", "TLOSS", "PLOSS",
+    "M_PI", "isnan", "isinf", "isfinite", "isnormal", "signbit",
+    "fpclassify", "math_errhandling", "isgreater", "isless", "FM_CHUNK",
+    "main", "NULL", "errno", "size_t", "math",
     NULL,
 };
+
+int fm_ident_reserved(const char *s)
+{
+    for (int i = 0; reserved[i]; i++)
+        if (strcmp(s, reserved[i]) == 0)
+            return 1;
+    return 0;
+}
 
 int fm_ident_ok(const char *s)
 {
@@ -40,9 +53,6 @@ int fm_ident_ok(const char *s)
         return 0;
     if (strncmp(s, "fm_", 3) == 0 || strncmp(s, "FM_", 3) == 0)
         return 0;
-    for (int i = 0; reserved[i]; i++)
-        if (strcmp(s, reserved[i]) == 0)
-            return 0;
-    return 1;
+    return !fm_ident_reserved(s);
 }
 

@@ -12,6 +12,10 @@ extern "C" {
  * reserved word of C, of <math.h> or of the generated code */
 int fm_ident_ok(const char *s);
 
+/* 1 if s is one of those reserved words (the one list: fm_ident_ok and the
+ * emitter's local names both use it) */
+int fm_ident_reserved(const char *s);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,4 +1,5 @@
 /* out.c: atomic output files and the JSON writer */
+#include "base/num.h"
 #include "base/out.h"
 
 #include <errno.h>
@@ -23,14 +24,14 @@ FILE *fm_out_open(fm_out *o, const char *path, fm_error *err)
     int fd = mkstemp(o->tmp);
     if (fd < 0) {
         fm_error_set(err, FM_FAIL, "%s: cannot create: %s", path,
-                     strerror(errno));
+                     FM_STRERROR(errno));
         o->tmp[0] = 0;
         return NULL;
     }
     o->f = fdopen(fd, "w");
     if (!o->f) {
         fm_error_set(err, FM_FAIL, "%s: cannot open: %s", path,
-                     strerror(errno));
+                     FM_STRERROR(errno));
         close(fd);
         unlink(o->tmp);
         o->tmp[0] = 0;
@@ -44,7 +45,7 @@ FILE *fm_out_open(fm_out *o, const char *path, fm_error *err)
 int fm_out_commit(fm_out *o, fm_error *err)
 {
     if (!o->f)
-        return -1;
+        return FM_FAIL;
     int bad = ferror(o->f);
     if (fflush(o->f) != 0)
         bad = 1;
@@ -53,20 +54,20 @@ int fm_out_commit(fm_out *o, fm_error *err)
     o->f = NULL;
     if (bad) {
         fm_error_set(err, FM_FAIL, "%s: write failed: %s", o->path,
-                     strerror(errno));
+                     FM_STRERROR(errno));
         unlink(o->tmp);
         o->tmp[0] = 0;
-        return -1;
+        return FM_FAIL;
     }
     if (rename(o->tmp, o->path) != 0) {
         fm_error_set(err, FM_FAIL, "%s: cannot rename into place: %s",
-                     o->path, strerror(errno));
+                     o->path, FM_STRERROR(errno));
         unlink(o->tmp);
         o->tmp[0] = 0;
-        return -1;
+        return FM_FAIL;
     }
     o->tmp[0] = 0;
-    return 0;
+    return FM_OK;
 }
 
 void fm_out_abort(fm_out *o)
@@ -87,7 +88,7 @@ int fm_mkdir_p(const char *dir, fm_error *err)
     size_t n = strlen(dir);
     if (n == 0 || n >= sizeof buf) {
         fm_error_set(err, FM_BADINPUT, "bad output directory '%s'", dir);
-        return -1;
+        return FM_BADINPUT;
     }
     memcpy(buf, dir, n + 1);
     for (size_t i = 1; i <= n; i++) {
@@ -97,23 +98,23 @@ int fm_mkdir_p(const char *dir, fm_error *err)
         buf[i] = 0;
         if (mkdir(buf, 0755) != 0 && errno != EEXIST) {
             fm_error_set(err, FM_FAIL, "%s: cannot create directory: %s",
-                         buf, strerror(errno));
-            return -1;
+                         buf, FM_STRERROR(errno));
+            return FM_FAIL;
         }
         buf[i] = c;
     }
     struct stat st;
     if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
         fm_error_set(err, FM_FAIL, "%s: not a directory", dir);
-        return -1;
+        return FM_FAIL;
     }
-    return 0;
+    return FM_OK;
 }
 
 int fm_path_join(char *buf, size_t size, const char *dir, const char *name)
 {
     int n = snprintf(buf, size, "%s/%s", dir, name);
-    return (n < 0 || (size_t)n >= size) ? -1 : 0;
+    return (n < 0 || (size_t)n >= size) ? FM_BADINPUT : FM_OK;
 }
 
 //---- JSON ----
@@ -167,12 +168,16 @@ void fm_json_arr(fm_json *j, const char *key) { open_(j, key, '['); }
 void fm_json_end_obj(fm_json *j) { close_(j, '}'); }
 void fm_json_end_arr(fm_json *j) { close_(j, ']'); }
 
+// %.17g with '.' whatever the program's locale
 static void num(FILE *f, double v)
 {
-    if (isfinite(v))
+    if (isfinite(v)) {
+        locale_t loc = fm_locale_c();
         fprintf(f, "%.17g", v);
-    else
+        fm_locale_restore(loc);
+    } else {
         fputs("null", f);
+    }
 }
 
 void fm_json_num(fm_json *j, const char *key, double v)

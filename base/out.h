@@ -25,7 +25,7 @@ void fm_out_abort(fm_out *o);
 
 /* mkdir -p */
 int fm_mkdir_p(const char *dir, fm_error *err);
-/* dir + "/" + name into buf */
+/* dir + "/" + name into buf; FM_BADINPUT if it does not fit */
 int fm_path_join(char *buf, size_t size, const char *dir, const char *name);
 
 /*---- JSON ----*/

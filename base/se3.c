@@ -20,16 +20,19 @@
 
 //---- 3-vectors ----
 
+// a . b
 double fm_v3_dot(const double a[3], const double b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
+// |a|
 double fm_v3_norm(const double a[3])
 {
     return sqrt(fm_v3_dot(a, a));
 }
 
+// a x b, through locals so that out may alias a or b
 void fm_v3_cross(const double a[3], const double b[3], double out[3])
 {
     double c0 = a[1] * b[2] - a[2] * b[1];
@@ -50,12 +53,14 @@ static void v3_axpy(const double a[3], double k, const double b[3],
 
 //---- matrix products ----
 
+// the identity
 void fm_so3_eye(double R[9])
 {
     static const double eye[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     memcpy(R, eye, sizeof eye);
 }
 
+// the cross-product matrix of v
 void fm_so3_skew(const double v[3], double S[9])
 {
     double x = v[0], y = v[1], z = v[2];
@@ -64,38 +69,48 @@ void fm_so3_skew(const double v[3], double S[9])
     S[6] = -y; S[7] = x;  S[8] = 0;
 }
 
-// C = op(A) op(B) where op transposes when the flag is set; one body for
-// the three products, through a temporary so that C may alias A or B
+// a 3x3 matrix, transposed if t
+static void mat3_load(const double M[9], int t, double out[9])
+{
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            out[3 * i + j] = t ? M[3 * j + i] : M[3 * i + j];
+}
+
+// C = op(A) op(B), op transposing when its flag is set: one body for the
+// three products, on copies so that C may alias A or B and the product
+// loop has no index arithmetic left to branch on
 static void mat3_mul(const double A[9], int ta, const double B[9], int tb,
                      double C[9])
 {
-    double out[9];
+    double a[9], b[9];
+    mat3_load(A, ta, a);
+    mat3_load(B, tb, b);
     for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) {
-            double s = 0;
-            for (int k = 0; k < 3; k++)
-                s += (ta ? A[3 * k + i] : A[3 * i + k]) *
-                     (tb ? B[3 * j + k] : B[3 * k + j]);
-            out[3 * i + j] = s;
-        }
-    memcpy(C, out, sizeof out);
+        for (int j = 0; j < 3; j++)
+            C[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] +
+                           a[3 * i + 2] * b[6 + j];
 }
 
+// A B
 void fm_so3_mul(const double A[9], const double B[9], double C[9])
 {
     mat3_mul(A, 0, B, 0, C);
 }
 
+// A^T B
 void fm_so3_tmul(const double A[9], const double B[9], double C[9])
 {
     mat3_mul(A, 1, B, 0, C);
 }
 
+// A B^T
 void fm_so3_mult(const double A[9], const double B[9], double C[9])
 {
     mat3_mul(A, 0, B, 1, C);
 }
 
+// R v
 void fm_so3_apply(const double R[9], const double v[3], double out[3])
 {
     double o0 = R[0] * v[0] + R[1] * v[1] + R[2] * v[2];
@@ -106,6 +121,7 @@ void fm_so3_apply(const double R[9], const double v[3], double out[3])
     out[2] = o2;
 }
 
+// R^T v
 void fm_so3_tapply(const double R[9], const double v[3], double out[3])
 {
     double o0 = R[0] * v[0] + R[3] * v[1] + R[6] * v[2];
@@ -118,14 +134,21 @@ void fm_so3_tapply(const double R[9], const double v[3], double out[3])
 
 //---- roll, pitch, yaw ----
 
+// Rz(yaw) Ry(pitch) Rx(roll), written out (the generator's fm_rpy_to_rot)
 void fm_so3_from_rpy(const double rpy[3], double R[9])
 {
     double cr = cos(rpy[0]), sr = sin(rpy[0]);
     double cp = cos(rpy[1]), sp = sin(rpy[1]);
     double cy = cos(rpy[2]), sy = sin(rpy[2]);
-    R[0] = cy * cp; R[1] = cy * sp * sr - sy * cr; R[2] = cy * sp * cr + sy * sr;
-    R[3] = sy * cp; R[4] = sy * sp * sr + cy * cr; R[5] = sy * sp * cr - cy * sr;
-    R[6] = -sp;     R[7] = cp * sr;                R[8] = cp * cr;
+    R[0] = cy * cp;
+    R[1] = cy * sp * sr - sy * cr;
+    R[2] = cy * sp * cr + sy * sr;
+    R[3] = sy * cp;
+    R[4] = sy * sp * sr + cy * cr;
+    R[5] = sy * sp * cr - cy * sr;
+    R[6] = -sp;
+    R[7] = cp * sr;
+    R[8] = cp * cr;
 }
 
 // Roll comes from what remains after undoing yaw: Rz(y)^T R = Ry(p) Rx(r),
@@ -168,6 +191,7 @@ static const double ser_D[NSER] = {1.0 / 12, 1.0 / 720, 1.0 / 30240,
     1.0 / 1209600, 1.0 / 47900160, 691.0 / 1307674368000,
     7.0 / 523069747200};
 
+// a polynomial in t by Horner
 static double series(const double c[NSER], double t)
 {
     double s = c[NSER - 1];
@@ -184,6 +208,7 @@ typedef struct so3_coef {
     double dB, dC;        // their derivatives over theta
 } so3_coef;
 
+// A, B, C, dB, dC at |phi|: series near 0, closed forms beyond
 static void coef(const double phi[3], so3_coef *c)
 {
     double t = fm_v3_dot(phi, phi);
@@ -196,10 +221,11 @@ static void coef(const double phi[3], so3_coef *c)
         c->dC = series(ser_dC, t);
         return;
     }
-    double th = sqrt(t), s = sin(th);
-    double sh = sin(0.5 * th) / (0.5 * th);
-    c->A = s / th;
-    c->B = 0.5 * sh * sh; // 2 sin^2(t/2) / t^2: no 1 - cos cancellation
+    // of the half angle: sin = 2 sh ch, and 1 - cos = 2 sh^2 without the
+    // cancellation of 1 - cos
+    double th = sqrt(t), sh = sin(0.5 * th), ch = cos(0.5 * th);
+    c->A = 2 * sh * ch / th;
+    c->B = 2 * sh * sh / t;
     c->C = (1 - c->A) / t;
     c->dB = (c->A - 2 * c->B) / t;
     c->dC = (c->B - 3 * c->C) / t;
@@ -211,13 +237,15 @@ static void so3_poly(const double phi[3], double a, double b, double c,
                      double M[9])
 {
     double x = phi[0], y = phi[1], z = phi[2];
-    M[0] = a + c * x * x;     M[1] = -b * z + c * x * y; M[2] = b * y + c * x * z;
-    M[3] = b * z + c * x * y; M[4] = a + c * y * y;      M[5] = -b * x + c * y * z;
-    M[6] = -b * y + c * x * z; M[7] = b * x + c * y * z; M[8] = a + c * z * z;
+    double xy = c * x * y, xz = c * x * z, yz = c * y * z;
+    M[0] = a + c * x * x; M[1] = xy - b * z;      M[2] = xz + b * y;
+    M[3] = xy + b * z;    M[4] = a + c * y * y;   M[5] = yz - b * x;
+    M[6] = xz - b * y;    M[7] = yz + b * x;      M[8] = a + c * z * z;
 }
 
 //---- exp, log, Jacobians ----
 
+// Rodrigues: I + A S + B S^2
 void fm_so3_exp(const double phi[3], double R[9])
 {
     so3_coef c;
@@ -268,6 +296,7 @@ void fm_so3_log(const double R[9], double phi[3])
         phi[i] = k * q[i + 1];
 }
 
+// J_r = I - B S + C S^2
 void fm_so3_jr(const double phi[3], double J[9])
 {
     so3_coef c;
@@ -275,6 +304,7 @@ void fm_so3_jr(const double phi[3], double J[9])
     so3_poly(phi, 1 - c.C * c.t, -c.B, c.C, J);
 }
 
+// J_r^-1 = I + S/2 + D S^2; D has its own series (radius 2 pi)
 void fm_so3_jr_inv(const double phi[3], double Ji[9])
 {
     double t = fm_v3_dot(phi, phi), D;
@@ -287,6 +317,7 @@ void fm_so3_jr_inv(const double phi[3], double Ji[9])
     so3_poly(phi, 1 - D * t, 0.5, D, Ji);
 }
 
+// (d/dt J_r) u: the five terms of the header comment
 void fm_so3_jr_dot(const double phi[3], const double phid[3],
                    const double u[3], double out[3])
 {
@@ -330,6 +361,7 @@ void fm_so3_exp_d2(const double phi[3], const double phid[3],
     memcpy(wbd, wd, sizeof wd);
 }
 
+// distance from SO(3): R R^T - I and det R - 1; NaN counts as infinitely far
 double fm_so3_ortho_err(const double R[9])
 {
     double E[9], e = 0;
@@ -345,12 +377,14 @@ double fm_so3_ortho_err(const double R[9])
 
 //---- poses ----
 
+// T = (p, R)
 void fm_se3_make(const double p[3], const double R[9], double T[12])
 {
     memmove(T, p, 3 * sizeof *T);
     memmove(T + 3, R, 9 * sizeof *T);
 }
 
+// T from a placement: xyz, then rpy
 void fm_se3_from_xyzrpy(const double xyzrpy[6], double T[12])
 {
     double R[9];
@@ -359,6 +393,7 @@ void fm_se3_from_xyzrpy(const double xyzrpy[6], double T[12])
     memcpy(T + 3, R, sizeof R);
 }
 
+// A B = (R_A p_B + p_A, R_A R_B)
 void fm_se3_mul(const double A[12], const double B[12], double C[12])
 {
     double p[3], R[9];
@@ -369,6 +404,7 @@ void fm_se3_mul(const double A[12], const double B[12], double C[12])
     memcpy(C + 3, R, sizeof R);
 }
 
+// A^-1 = (-R^T p, R^T)
 void fm_se3_inv(const double A[12], double Ai[12])
 {
     double p[3], R[9];
@@ -381,6 +417,7 @@ void fm_se3_inv(const double A[12], double Ai[12])
     memcpy(Ai + 3, R, sizeof R);
 }
 
+// R x + p
 void fm_se3_apply(const double T[12], const double x[3], double y[3])
 {
     double r[3];

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "base/ident.h"
+#include "base/num.h"
 #include "base/yamlin.h"
 
 #define FM_YAML_MAX_DEPTH 256           /* [ and { nesting               */
@@ -36,10 +37,12 @@ int fm_yerr(fm_ydoc *d, const yaml_node_t *n, fm_error *err,
     char msg[768];
     va_list ap;
     va_start(ap, fmt);
+    locale_t loc = fm_locale_c(); // numbers in messages as in the files
     vsnprintf(msg, sizeof msg, fmt, ap);
+    fm_locale_restore(loc);
     va_end(ap);
     fm_error_at(err, d ? d->path : "?", fm_yline(n), fm_ycol(n), "%s", msg);
-    return -1;
+    return FM_BADINPUT;
 }
 
 // what a node is, for "expected X, got Y" messages
@@ -151,7 +154,7 @@ static int check_keys(fm_ydoc *d, fm_error *err)
             keyref *nr = realloc(ref, np * sizeof *nr);
             if (!nr) {
                 fm_error_set(err, FM_FAIL, "%s: out of memory", d->path);
-                rc = -1;
+                rc = FM_FAIL;
                 break;
             }
             ref = nr;
@@ -186,7 +189,7 @@ static int check_size_and_depth(fm_ydoc *d, FILE *f, fm_error *err)
             if (++depth > FM_YAML_MAX_DEPTH) {
                 fm_error_at(err, d->path, line, col, "nesting deeper than "
                             "%d levels", FM_YAML_MAX_DEPTH);
-                return -1;
+                return FM_BADINPUT;
             }
         } else if ((c == ']' || c == '}') && depth > 0) {
             depth--;
@@ -194,7 +197,7 @@ static int check_size_and_depth(fm_ydoc *d, FILE *f, fm_error *err)
         if (size > FM_YAML_MAX_BYTES) {
             fm_error_set(err, FM_BADINPUT, "%s: larger than %d MB", d->path,
                          FM_YAML_MAX_BYTES >> 20);
-            return -1;
+            return FM_BADINPUT;
         }
     }
     rewind(f);
@@ -208,13 +211,13 @@ static int syntax_error(fm_ydoc *d, yaml_parser_t *p, fm_error *err)
     if (p->error == YAML_MEMORY_ERROR) {
         fm_error_set(err, FM_FAIL, "%s: out of memory while parsing",
                      d->path);
-        return -1;
+        return FM_FAIL;
     }
     if (p->error == YAML_READER_ERROR) {
         // the reader reports a byte offset, not a line
         fm_error_at(err, d->path, 1, 1, "%s (at byte %zu)", what,
                     p->problem_offset);
-        return -1;
+        return FM_BADINPUT;
     }
     if (p->context)
         fm_error_at(err, d->path, (int)p->problem_mark.line + 1,
@@ -223,7 +226,7 @@ static int syntax_error(fm_ydoc *d, yaml_parser_t *p, fm_error *err)
     else
         fm_error_at(err, d->path, (int)p->problem_mark.line + 1,
                     (int)p->problem_mark.column + 1, "%s", what);
-    return -1;
+    return FM_BADINPUT;
 }
 
 int fm_ydoc_load(fm_ydoc *d, const char *path, fm_error *err)
@@ -231,24 +234,24 @@ int fm_ydoc_load(fm_ydoc *d, const char *path, fm_error *err)
     memset(d, 0, sizeof *d);
     if (strlen(path) >= sizeof d->path) {
         fm_error_set(err, FM_BADINPUT, "%.100s...: path too long", path);
-        return -1;
+        return FM_BADINPUT;
     }
     strcpy(d->path, path);
     FILE *f = fopen(path, "rb");
     if (!f) {
         fm_error_set(err, FM_BADINPUT, "%s: cannot open: %s", path,
-                     strerror(errno));
-        return -1;
+                     FM_STRERROR(errno));
+        return FM_BADINPUT;
     }
     if (check_size_and_depth(d, f, err)) {
         fclose(f);
-        return -1;
+        return fm_error_code(err);
     }
     yaml_parser_t p;
     if (!yaml_parser_initialize(&p)) {
         fclose(f);
         fm_error_set(err, FM_FAIL, "%s: cannot initialise libyaml", path);
-        return -1;
+        return FM_FAIL;
     }
     yaml_parser_set_input_file(&p, f);
     int rc = 0;
@@ -257,7 +260,7 @@ int fm_ydoc_load(fm_ydoc *d, const char *path, fm_error *err)
     } else {
         d->loaded = 1;
         if (!yaml_document_get_root_node(&d->doc)) {
-            rc = -1;
+            rc = FM_BADINPUT;
             fm_error_at(err, path, 1, 1, "empty document");
         } else {
             // a second document would be silently ignored: refuse it
@@ -456,7 +459,7 @@ static int np_fail(numparse *np, const char *why)
 {
     if (!np->why)
         np->why = why;
-    return -1;
+    return FM_BADINPUT;
 }
 
 static size_t np_digits(numparse *np, size_t i)
@@ -494,7 +497,7 @@ static int np_literal(numparse *np, double *v)
     memcpy(buf, np->s + start, i - start);
     buf[i - start] = 0;
     errno = 0;
-    double x = strtod(buf, NULL);
+    double x = fm_strtod(buf, NULL);
     if (isinf(x))
         return np_fail(np, "number out of range");
     np->pos = i;
@@ -512,7 +515,7 @@ static int np_primary(numparse *np, double *v)
             return np_fail(np, "expression nested too deeply");
         np->pos++;
         if (np_expr(np, v))
-            return -1;
+            return FM_BADINPUT;
         if (np_peek(np) != ')')
             return np_fail(np, "missing ')'");
         np->pos++;
@@ -541,7 +544,7 @@ static int np_unary(numparse *np, double *v)
             return np_fail(np, "expression nested too deeply");
         np->pos++;
         if (np_unary(np, v))
-            return -1;
+            return FM_BADINPUT;
         np->depth--;
         if (c == '-')
             *v = -*v;
@@ -553,7 +556,7 @@ static int np_unary(numparse *np, double *v)
 static int np_term(numparse *np, double *v)
 {
     if (np_unary(np, v))
-        return -1;
+        return FM_BADINPUT;
     for (;;) {
         int c = np_peek(np);
         if (c != '*' && c != '/')
@@ -561,7 +564,7 @@ static int np_term(numparse *np, double *v)
         np->pos++;
         double r;
         if (np_unary(np, &r))
-            return -1;
+            return FM_BADINPUT;
         if (c == '/' && r == 0)
             return np_fail(np, "division by zero");
         *v = c == '*' ? *v * r : *v / r;
@@ -571,7 +574,7 @@ static int np_term(numparse *np, double *v)
 static int np_expr(numparse *np, double *v)
 {
     if (np_term(np, v))
-        return -1;
+        return FM_BADINPUT;
     for (;;) {
         int c = np_peek(np);
         if (c != '+' && c != '-')
@@ -579,7 +582,7 @@ static int np_expr(numparse *np, double *v)
         np->pos++;
         double r;
         if (np_term(np, &r))
-            return -1;
+            return FM_BADINPUT;
         *v = c == '+' ? *v + r : *v - r;
     }
 }
@@ -620,7 +623,7 @@ static int need_plain_scalar(fm_ydoc *d, yaml_node_t *n, const char *what,
 int fm_ynum(fm_ydoc *d, yaml_node_t *n, double *out, fm_error *err)
 {
     if (need_plain_scalar(d, n, "a number", err))
-        return -1;
+        return FM_BADINPUT;
     const char *why = parse_number((const char *)n->data.scalar.value,
                                    n->data.scalar.length, out);
     if (why) {
@@ -636,7 +639,7 @@ int fm_ynum_range(fm_ydoc *d, yaml_node_t *n, double lo, double hi,
 {
     double v;
     if (fm_ynum(d, n, &v, err))
-        return -1;
+        return FM_BADINPUT;
     if (!(v >= lo && v <= hi))
         return fm_yerr(d, n, err, "%.17g is out of range [%g, %g]", v, lo,
                        hi);
@@ -648,7 +651,7 @@ int fm_yint(fm_ydoc *d, yaml_node_t *n, long lo, long hi, long *out,
             fm_error *err)
 {
     if (need_plain_scalar(d, n, "an integer", err))
-        return -1;
+        return FM_BADINPUT;
     const char *s = (const char *)n->data.scalar.value;
     size_t len = n->data.scalar.length, i = 0;
     if (s[0] == '+' || s[0] == '-')
@@ -679,7 +682,7 @@ int fm_yvec(fm_ydoc *d, yaml_node_t *n, double *out, int len, fm_error *err)
                        len, fm_yseq_len(n));
     for (int i = 0; i < len; i++)
         if (fm_ynum(d, fm_yseq_at(d, n, i), &out[i], err))
-            return -1;
+            return FM_BADINPUT;
     return 0;
 }
 
@@ -690,7 +693,7 @@ int fm_ybool(fm_ydoc *d, yaml_node_t *n, int *out, fm_error *err)
     static const char *const yes[] = {"true", "True", "TRUE", NULL};
     static const char *const no[] = {"false", "False", "FALSE", NULL};
     if (need_plain_scalar(d, n, "true or false", err))
-        return -1;
+        return FM_BADINPUT;
     for (int i = 0; yes[i]; i++) {
         if (scalar_is(n, yes[i])) {
             *out = 1;
@@ -728,7 +731,7 @@ int fm_yident(fm_ydoc *d, yaml_node_t *n, char *buf, size_t size,
               fm_error *err)
 {
     if (fm_ystr(d, n, buf, size, err))
-        return -1;
+        return FM_BADINPUT;
     if (!fm_ident_ok(buf)) {
         char q[96];
         quote_scalar(n, q, sizeof q);
@@ -773,5 +776,5 @@ int fm_ypath_rel(const fm_ydoc *d, const char *rel, char *buf, size_t size)
     else
         n = snprintf(buf, size, "%.*s/%s", (int)(slash - d->path), d->path,
                      rel);
-    return n < 0 || (size_t)n >= size ? -1 : 0;
+    return n < 0 || (size_t)n >= size ? FM_BADINPUT : FM_OK;
 }

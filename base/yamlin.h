@@ -23,8 +23,10 @@ int fm_ydoc_load(fm_ydoc *d, const char *path, fm_error *err);
 void fm_ydoc_free(fm_ydoc *d);
 yaml_node_t *fm_ydoc_root(fm_ydoc *d);
 
-/* report at a node: "path:line:col: msg" with code FM_BADINPUT; returns -1
- * so that callers can write `return fm_yerr(...)` */
+/* report at a node: "path:line:col: msg" with code FM_BADINPUT; returns
+ * FM_BADINPUT so that callers can write `return fm_yerr(...)`.  Every
+ * function here returns FM_OK, or FM_BADINPUT (FM_FAIL when out of memory
+ * or a file cannot be read) with err filled. */
 int fm_yerr(fm_ydoc *d, const yaml_node_t *n, fm_error *err,
             const char *fmt, ...) __attribute__((format(printf, 4, 5)));
 
@@ -70,7 +72,7 @@ int fm_yline(const yaml_node_t *n);
 int fm_ycol(const yaml_node_t *n);
 
 /* a path relative to the directory of the document (for includes such as
- * a job's material file); result in buf */
+ * a job's material file); result in buf; FM_BADINPUT if it does not fit */
 int fm_ypath_rel(const fm_ydoc *d, const char *rel, char *buf, size_t size);
 
 #endif

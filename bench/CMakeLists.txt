@@ -2,6 +2,7 @@
 # never as timed tests.  Each links only the stages it measures (bench_stock
 # links the milling library alone, which tests/cli/layering.sh checks).
 set(FM_BENCH_LIBS_bench_stock fmmill)
+set(FM_BENCH_LIBS_bench_mill_vibrating fmmill)
 set(FM_BENCH_LIBS_bench_mill fmmillrun)
 file(GLOB FM_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.c)
 foreach(src ${FM_BENCHES})

@@ -25,9 +25,13 @@ endif()
 # file and the CMake package are both made from these lists.
 #   FM_DEPS_PC    pkg-config modules (Requires.private; the CMake package
 #                 imports them through pkg_check_modules)
-#   FM_DEPS_LIBS  plain libraries without pkg-config (Libs.private)
-set(FM_DEPS_PC yaml-0.1 libxml-2.0 lapack)
-set(FM_DEPS_LIBS tcc dl m)
+#   FM_DEPS_LIBS  plain libraries without pkg-config (Libs.private; the
+#                 CMake package finds each with find_library, but dl and m)
+# libtcc has no .pc, SUNDIALS only a CMake package (IDA: runtime/sim);
+# NLopt (runtime/comp) has both.  tests/cli/install.sh links every object
+# of the archive with exactly these, so a missing entry fails there.
+set(FM_DEPS_PC yaml-0.1 libxml-2.0 lapack nlopt)
+set(FM_DEPS_LIBS sundials_ida tcc dl m)
 set(FM_DEPS_LINK_OPTIONS "")
 if(FM_SANITIZE)
   # the objects call the sanitizers' run-time
@@ -77,6 +81,12 @@ while(todo)
 endwhile()
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${PROJECT_SOURCE_DIR}/runtime/flexmill.h)
+
+# the installed flexmill finds the shipped models and jobs by their bare
+# names (`flexmill eval tx200`) relative to its own place
+file(RELATIVE_PATH FM_REL_DATADIR /p/${CMAKE_INSTALL_BINDIR}
+     /p/${CMAKE_INSTALL_DATADIR}/flexmill)
+target_compile_definitions(flexmill PRIVATE FM_REL_DATADIR="${FM_REL_DATADIR}")
 
 #---- install ----
 install(TARGETS flexmill RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -42,6 +42,49 @@
  *   q[37]	link38           revolute  actuated
  *   q[38]	link39           revolute  actuated
  *   q[39]	link40           revolute  actuated
+ * joint limits (rad or m, rad/s or m/s, N.m or N; '-' none), also the arrays
+ * chain40_q_lo, _q_hi, _qd_max, _tau_max (-DBL_MAX or DBL_MAX where none):
+ *                                  lower        upper     velocity       effort
+ *   q[0]   link1                      -3            3            2          100
+ *   q[1]   link2                      -3            3            2          100
+ *   q[2]   link3                      -3            3            2          100
+ *   q[3]   link4                      -3            3            2          100
+ *   q[4]   link5                      -3            3            2          100
+ *   q[5]   link6                      -3            3            2          100
+ *   q[6]   link7                      -3            3            2          100
+ *   q[7]   link8                      -3            3            2          100
+ *   q[8]   link9                      -3            3            2          100
+ *   q[9]   link10                     -3            3            2          100
+ *   q[10]  link11                     -3            3            2          100
+ *   q[11]  link12                     -3            3            2          100
+ *   q[12]  link13                     -3            3            2          100
+ *   q[13]  link14                     -3            3            2          100
+ *   q[14]  link15                     -3            3            2          100
+ *   q[15]  link16                     -3            3            2          100
+ *   q[16]  link17                     -3            3            2          100
+ *   q[17]  link18                     -3            3            2          100
+ *   q[18]  link19                     -3            3            2          100
+ *   q[19]  link20                     -3            3            2          100
+ *   q[20]  link21                     -3            3            2          100
+ *   q[21]  link22                     -3            3            2          100
+ *   q[22]  link23                     -3            3            2          100
+ *   q[23]  link24                     -3            3            2          100
+ *   q[24]  link25                     -3            3            2          100
+ *   q[25]  link26                     -3            3            2          100
+ *   q[26]  link27                     -3            3            2          100
+ *   q[27]  link28                     -3            3            2          100
+ *   q[28]  link29                     -3            3            2          100
+ *   q[29]  link30                     -3            3            2          100
+ *   q[30]  link31                     -3            3            2          100
+ *   q[31]  link32                     -3            3            2          100
+ *   q[32]  link33                     -3            3            2          100
+ *   q[33]  link34                     -3            3            2          100
+ *   q[34]  link35                     -3            3            2          100
+ *   q[35]  link36                     -3            3            2          100
+ *   q[36]  link37                     -3            3            2          100
+ *   q[37]  link38                     -3            3            2          100
+ *   q[38]  link39                     -3            3            2          100
+ *   q[39]  link40                     -3            3            2          100
  * parameters p[], with their defaults:
  *   (none)
  * bodies with mass: 40; work array: 1033 doubles
@@ -117,6 +160,10 @@ extern const double chain40_param_default[];
 extern const char *const chain40_param_name[];
 extern const char *const chain40_dof_name[];
 extern const int chain40_dof_actuated[];
+/* joint limits of each DOF, chain40_NDOF each (the table above): position
+ * lower and upper, velocity and effort; -DBL_MAX or DBL_MAX where
+ * there is none */
+extern const double chain40_q_lo[], chain40_q_hi[], chain40_qd_max[], chain40_tau_max[];
 
 #ifdef __cplusplus
 }

@@ -54,7 +54,6 @@ const char *const planar2r_flex_param_name[4] = {"k_s1_t", "d_s1_t", "k_s2_t", "
 const char *const planar2r_flex_dof_name[4] = {"s1", "s1_t", "s2", "s2_t"};
 const int planar2r_flex_dof_actuated[4] = {1, 0, 1, 0};
 
-
 //---- mass ----
 
 /* mass: M(q), ndof x ndof, row-major, symmetric.

@@ -52,7 +52,6 @@ const char *const planar2r_flex_rigid_param_name[4] = {"k_s1_t", "d_s1_t", "k_s2
 const char *const planar2r_flex_rigid_dof_name[2] = {"s1", "s2"};
 const int planar2r_flex_rigid_dof_actuated[2] = {1, 1};
 
-
 //---- mass ----
 
 /* mass: M(q), ndof x ndof, row-major, symmetric.

@@ -54,7 +54,6 @@ const char *const toolmass_param_name[4] = {"k_tool_x", "d_tool_x", "k_tool_y", 
 const char *const toolmass_dof_name[4] = {"support_x", "support_y", "tool_x", "tool_y"};
 const int toolmass_dof_actuated[4] = {1, 1, 0, 0};
 
-
 //---- mass ----
 
 /* mass: M(q), ndof x ndof, row-major, symmetric.

@@ -52,7 +52,6 @@ const char *const toolmass_rigid_param_name[4] = {"k_tool_x", "d_tool_x", "k_too
 const char *const toolmass_rigid_dof_name[2] = {"support_x", "support_y"};
 const int toolmass_rigid_dof_actuated[2] = {1, 1};
 
-
 //---- mass ----
 
 /* mass: M(q), ndof x ndof, row-major, symmetric.

@@ -220,7 +220,6 @@ const char *const tx200_param_name[69] = {"spindle_mass", "k_link1_z", "d_link1_
 const char *const tx200_dof_name[40] = {"link1", "link1_z", "link1_x", "link1_y", "link2", "link2_z", "link2_x", "link2_y", "link2_b1y", "link2_b1z", "link2_b2y", "link2_b2z", "link2_b3y", "link2_b3z", "link2_b4y", "link2_b4z", "link3", "link3_z", "link3_x", "link3_y", "link3_b1z", "link3_b1x", "link3_b2z", "link3_b2x", "link3_b3z", "link3_b3x", "link3_b4z", "link3_b4x", "link4", "link4_z", "link4_x", "link4_y", "link5", "link5_z", "link5_x", "link5_y", "link6", "link6_z", "link6_x", "link6_y"};
 const int tx200_dof_actuated[40] = {1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
 
-
 //---- mass ----
 
 // mass, part 1 of 7

@@ -186,7 +186,6 @@ const char *const tx200_rigid_param_name[69] = {"spindle_mass", "k_link1_z", "d_
 const char *const tx200_rigid_dof_name[6] = {"link1", "link2", "link3", "link4", "link5", "link6"};
 const int tx200_rigid_dof_actuated[6] = {1, 1, 1, 1, 1, 1};
 
-
 //---- mass ----
 
 /* mass: M(q), ndof x ndof, row-major, symmetric.

@@ -403,7 +403,7 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
     coordinates(&b);
     int rc = FM_OK;
     if (dyn_kinematics(&b, err) || dyn_inertias(&b, err))
-        rc = err && err->code ? err->code : FM_FAIL;
+        rc = fm_error_code(err);
     if (rc == FM_OK) {
         dyn_mass(&b);
         if (dyn_bias(&b))

@@ -30,6 +30,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/ident.h"
+#include "base/num.h"
 #include "generator/emit.h"
 #include "generator/emit_int.h"
 
@@ -315,22 +317,11 @@ done:
 
 //---- names ----
 
-// 1 if a formulation's hint can be a local of the generated code
+// 1 if a formulation's hint can be a local of the generated code: a short
+// identifier starting with a letter, none of the reserved words
+// (base/ident.c), and no prefix of <math.h>'s macros
 static int name_ok(const char *s)
 {
-    static const char *const reserved[] = {
-        "q", "qd", "p", "out", "w", "sin", "cos", "sqrt", "auto", "break",
-        "case", "char", "const", "continue", "default", "do", "double",
-        "else", "enum", "extern", "float", "for", "goto", "if", "inline",
-        "int", "long", "register", "restrict", "return", "short", "signed",
-        "sizeof", "static", "struct", "switch", "typedef", "union",
-        "unsigned", "void", "volatile", "while", "FM_CHUNK",
-        // macros of <math.h>, which would expand inside a declaration
-        "NAN", "INFINITY", "HUGE", "HUGE_VAL", "HUGE_VALF", "HUGE_VALL",
-        "MAXFLOAT", "DOMAIN", "SING", "OVERFLOW", "UNDERFLOW", "TLOSS",
-        "PLOSS", "isnan", "isinf", "isfinite", "isnormal", "signbit",
-        "fpclassify", "math_errhandling", "isgreater", "isless",
-    };
     size_t n = strlen(s);
     if (n == 0 || n >= 40 || !((s[0] >= 'a' && s[0] <= 'z') ||
                                (s[0] >= 'A' && s[0] <= 'Z')))
@@ -345,10 +336,7 @@ static int name_ok(const char *s)
         return 0; // the emitter's own names
     if (!strncmp(s, "M_", 2) || !strncmp(s, "FP_", 3) || !strncmp(s, "MATH_", 5))
         return 0;
-    for (size_t i = 0; i < sizeof reserved / sizeof reserved[0]; i++)
-        if (!strcmp(s, reserved[i]))
-            return 0;
-    return 1;
+    return !fm_ident_reserved(s);
 }
 
 typedef struct named {
@@ -406,18 +394,13 @@ static void plan_names(plan *p)
 // the shortest of %.15g, %.16g, %.17g that reads back exactly
 static void put_double(plan *p, FILE *f, double v, int paren)
 {
-    char buf[40];
+    char buf[FM_FMT_DOUBLE_SIZE];
     if (!isfinite(v)) {
         p->bad = 1; // C has no literal for it: fm_emit fails
         fputs("0", f);
         return;
     }
-    for (int prec = 15; prec <= 17; prec++) {
-        snprintf(buf, sizeof buf, "%.*g", prec, v);
-        if (strtod(buf, NULL) == v)
-            break;
-    }
-    fprintf(f, paren && v < 0 ? "(%s)" : "%s", buf);
+    fprintf(f, paren && v < 0 ? "(%s)" : "%s", fm_fmt_double(buf, v));
 }
 
 static void put_op(plan *p, FILE *f, fm_ex r, int min);

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "base/ident.h"
+#include "base/num.h"
 #include "generator/emit.h"
 #include "generator/emit_int.h"
 
@@ -170,13 +171,9 @@ static void put_crb_loop(FILE *f, const fm_dyn *d, int base, fm_ops *ops)
     ops->add += 5L * npair;
     for (int j = 0; j < n; j++)
         if (d->crb_arm[j] != 0) {
-            char buf[40];
-            for (int prec = 15; prec <= 17; prec++) {
-                snprintf(buf, sizeof buf, "%.*g", prec, d->crb_arm[j]);
-                if (strtod(buf, NULL) == d->crb_arm[j])
-                    break;
-            }
-            fprintf(f, "    out[%d] += %s; /* armature */\n", j * n + j, buf);
+            char buf[FM_FMT_DOUBLE_SIZE];
+            fprintf(f, "    out[%d] += %s; /* armature */\n", j * n + j,
+                    fm_fmt_double(buf, d->crb_arm[j]));
             ops->add++;
         }
 }
@@ -414,11 +411,8 @@ static void limit_text(char *buf, size_t size, int has, double v)
         snprintf(buf, size, "-");
         return;
     }
-    for (int prec = 6; prec <= 17; prec++) {
-        snprintf(buf, size, "%.*g", prec, v);
-        if (strtod(buf, NULL) == v)
-            break;
-    }
+    char num[FM_FMT_DOUBLE_SIZE];
+    snprintf(buf, size, "%s", fm_fmt_double(num, v));
 }
 
 // the mimic joints: moving joints whose value follows a DOF's
@@ -453,7 +447,7 @@ static void put_limit_table(FILE *f, const fm_topo *t, const char *prefix)
         return;
     fprintf(f, " * joint limits (rad or m, rad/s or m/s, N.m or N; '-' none), "
                "also the arrays\n * %s_q_lo, _q_hi, _qd_max, _tau_max "
-               "(-INFINITY or INFINITY where none):\n", prefix);
+               "(-DBL_MAX or DBL_MAX where none):\n", prefix);
     fprintf(f, " *   %-6s %-16s %12s %12s %12s %12s\n", "", "", "lower",
             "upper", "velocity", "effort");
     for (int b = 0, i = 0; b < t->nbody; b++) {
@@ -621,14 +615,9 @@ static void put_data(FILE *f, const fm_topo *t, const fm_dyn *d,
     fputs("\n//---- model data (declared in the header) ----\n\n", f);
     fprintf(f, "const double %s_param_default[%d] = {", prefix, np ? np : 1);
     for (int i = 0; i < np; i++) {
-        char buf[40];
-        double v = t->param[i].value;
-        for (int prec = 15; prec <= 17; prec++) {
-            snprintf(buf, sizeof buf, "%.*g", prec, v);
-            if (strtod(buf, NULL) == v)
-                break;
-        }
-        fprintf(f, "%s\n    %s /* %s */", i ? "," : "", buf, t->param[i].name);
+        char buf[FM_FMT_DOUBLE_SIZE];
+        fprintf(f, "%s\n    %s /* %s */", i ? "," : "",
+                fm_fmt_double(buf, t->param[i].value), t->param[i].name);
     }
     fputs(np ? "\n};\n" : "0 /* no parameters */};\n", f);
     fprintf(f, "const char *const %s_param_name[%d] = {", prefix, np ? np : 1);
@@ -660,8 +649,8 @@ static void put_limit_decls(FILE *f, const fm_topo *t, const char *prefix)
     if (!has_limits(t))
         return;
     fprintf(f, "/* joint limits of each DOF, %s_NDOF each (the table above): "
-               "position\n * lower and upper, velocity and effort; -INFINITY "
-               "or INFINITY where\n * there is none */\n", prefix);
+               "position\n * lower and upper, velocity and effort; -DBL_MAX "
+               "or DBL_MAX where\n * there is none */\n", prefix);
     fprintf(f, "extern const double %s_q_lo[], %s_q_hi[], %s_qd_max[], "
                "%s_tau_max[];\n", prefix, prefix, prefix, prefix);
 }
@@ -683,7 +672,7 @@ static void put_limit_array(FILE *f, const fm_topo *t, const fm_dyn *d,
         if (y->limits & bit[k])
             limit_text(buf, sizeof buf, 1, v[k]);
         else
-            snprintf(buf, sizeof buf, "%s", k == 0 ? "-INFINITY" : "INFINITY");
+            snprintf(buf, sizeof buf, "%s", k == 0 ? "-DBL_MAX" : "DBL_MAX");
         fprintf(f, "%s%s", i ? ", " : "", buf);
     }
     fputs("};\n", f);
@@ -695,6 +684,9 @@ static void put_limits(FILE *f, const fm_topo *t, const fm_dyn *d,
 {
     if (!has_limits(t))
         return;
+    // no infinity: tcc cannot initialise with one, nor include <float.h>
+    fputs("\n/* joint limits; DBL_MAX: none */\n#ifndef DBL_MAX\n"
+          "#define DBL_MAX 1.7976931348623157e308\n#endif\n", f);
     for (int k = 0; k < 4; k++)
         put_limit_array(f, t, d, prefix, k);
 }
@@ -737,8 +729,8 @@ static int check_names(const fm_topo *t, const char *prefix, fm_error *err)
 
 // the .c and .h text of all kernels of one model variant; M as a loop
 // where d has the form for it, unless opts->expanded
-int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
-            const fm_emit_opts *opts, fm_code *out, fm_error *err)
+static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
+                     const fm_emit_opts *opts, fm_code *out, fm_error *err)
 {
     memset(out, 0, sizeof *out);
     if (check_names(t, prefix, err))
@@ -874,4 +866,14 @@ int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
         return FM_FAIL;
     }
     return FM_OK;
+}
+
+// emit_code with every number in C syntax, whatever the program's locale
+int fm_emit(const fm_topo *t, const fm_dyn *d, const char *prefix,
+            const fm_emit_opts *opts, fm_code *out, fm_error *err)
+{
+    locale_t loc = fm_locale_c();
+    int rc = emit_code(t, d, prefix, opts, out, err);
+    fm_locale_restore(loc);
+    return rc;
 }

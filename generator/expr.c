@@ -27,6 +27,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/num.h"
 #include "generator/expr.h"
 
 struct fm_expool {
@@ -859,5 +860,7 @@ void fm_ex_print(const fm_expool *x, fm_ex e, FILE *f)
         return;
     }
     printer pr = {x, f, 100000};
+    locale_t loc = fm_locale_c(); // constants print with '.'
     print_node(&pr, e, 0, 0);
+    fm_locale_restore(loc);
 }

@@ -328,11 +328,11 @@ static int add_spring(mreader *r, const ybody *b, int i, double k, double d,
     const char *name = r->t->body[i].name;
     if (make_name(r, b, "k_", name, "", kn) ||
         make_name(r, b, "d_", name, "", dn))
-        return -1;
+        return fm_error_code(r->err);
     int kp = fm_mr_add_param(r, kn, k, FM_PARAM_STIFFNESS, at);
     int dp = kp < 0 ? -1 : fm_mr_add_param(r, dn, d, FM_PARAM_DAMPING, at);
     if (dp < 0)
-        return -1;
+        return fm_error_code(r->err);
     fm_body *x = &r->t->body[i];
     x->actuated = 0;
     x->k_param = kp;
@@ -348,11 +348,11 @@ static int add_flex_frame(mreader *r, const ybody *b, const char *suffix,
 {
     char name[FM_NAME_MAX];
     if (make_name(r, b, "", b->name, suffix, name))
-        return -1;
+        return fm_error_code(r->err);
     int parent = r->t->nbody - 1;
     int i = fm_mr_add_body(r, name, b->node);
     if (i < 0)
-        return -1;
+        return fm_error_code(r->err);
     fm_body *x = &r->t->body[i];
     x->parent = parent;
     x->joint = FM_JOINT_REVOLUTE;
@@ -368,11 +368,11 @@ static int add_offset_frame(mreader *r, const ybody *b, const char *suffix,
 {
     char name[FM_NAME_MAX];
     if (make_name(r, b, "", b->name, suffix, name))
-        return -1;
+        return fm_error_code(r->err);
     int parent = r->t->nbody - 1;
     int i = fm_mr_add_body(r, name, b->node);
     if (i < 0)
-        return -1;
+        return fm_error_code(r->err);
     fm_body *x = &r->t->body[i];
     x->parent = parent;
     x->joint = FM_JOINT_FIXED;
@@ -397,7 +397,7 @@ int fm_mr_expand(mreader *r, ybody *b, int parent)
     // the joint itself, carrying the file's name
     int i = fm_mr_add_body(r, b->name, b->node);
     if (i < 0)
-        return -1;
+        return fm_error_code(r->err);
     fm_body *x = &r->t->body[i];
     x->parent = parent;
     x->joint = b->jtype;
@@ -409,7 +409,7 @@ int fm_mr_expand(mreader *r, ybody *b, int parent)
     if (b->jtype != FM_JOINT_FIXED && !b->actuated) {
         x->flex = FM_FLEX_JOINT;
         if (add_spring(r, b, i, b->k, b->d, b->node))
-            return -1;
+            return fm_error_code(r->err);
     }
 
     // joint flexibility after the gearbox (paper eq. 10: z, then x, then y
@@ -431,13 +431,13 @@ int fm_mr_expand(mreader *r, ybody *b, int parent)
             if (add_flex_frame(r, b, sfx[a], ex[ax[a]], FM_FLEX_JOINT,
                                a == 0 ? piv : zero, b->fk[a], b->fd[a],
                                b->flex_node))
-                return -1;
+                return fm_error_code(r->err);
         if (b->pivot != 0 && add_offset_frame(r, b, "_back", back))
-            return -1;
+            return fm_error_code(r->err);
     } else if (b->flex == YFLEX_TORSIONAL) {
         if (add_flex_frame(r, b, "_t", b->axis, FM_FLEX_JOINT, zero,
                            b->fk[0], b->fd[0], b->flex_node))
-            return -1;
+            return fm_error_code(r->err);
     }
 
     memset(b->tip_off, 0, sizeof b->tip_off);
@@ -471,7 +471,7 @@ int fm_mr_expand(mreader *r, ybody *b, int parent)
                            b->seg_d, b->seg_node) ||
             add_flex_frame(r, b, sv, ex[v], FM_FLEX_LINK, zero, b->seg_k,
                            b->seg_d, b->seg_node))
-            return -1;
+            return fm_error_code(r->err);
         double c[3];
         for (int a = 0; a < 3; a++)
             c[a] = comj[j][a] - j * step[a];

@@ -26,7 +26,7 @@ int fm_mr_add_body(mreader *r, const char *name, yaml_node_t *at)
         fm_body *nb = realloc(t->body, cap * sizeof *nb);
         if (!nb) {
             fm_error_set(r->err, FM_FAIL, "out of memory");
-            return -1;
+            return fm_error_code(r->err);
         }
         t->body = nb;
         r->cap_body = cap;
@@ -54,7 +54,7 @@ int fm_mr_add_param(mreader *r, const char *name, double value,
         fm_param *np = realloc(t->param, cap * sizeof *np);
         if (!np) {
             fm_error_set(r->err, FM_FAIL, "out of memory");
-            return -1;
+            return fm_error_code(r->err);
         }
         t->param = np;
         r->cap_param = cap;
@@ -98,7 +98,7 @@ static int need_kd(mreader *r, yaml_node_t *map, const char *kk,
 {
     if (need_num(r, map, kk, 0, INFINITY, k) ||
         need_num(r, map, dk, 0, INFINITY, d))
-        return -1;
+        return fm_error_code(r->err);
     if (*k == 0)
         return fm_yerr(&r->doc, fm_ymap_get(&r->doc, map, kk), r->err,
                        "a stiffness must be positive");
@@ -109,7 +109,7 @@ static int need_kd(mreader *r, yaml_node_t *map, const char *kk,
 static int read_axis(mreader *r, yaml_node_t *n, double e[3])
 {
     if (fm_yvec(&r->doc, n, e, 3, r->err))
-        return -1;
+        return fm_error_code(r->err);
     double len = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
     if (!(len > 1e-9) || !isfinite(len))
         return fm_yerr(&r->doc, n, r->err, "an axis must be a non-zero "
@@ -125,7 +125,7 @@ static int read_origin(mreader *r, yaml_node_t *n, ybody *b, int *mdh)
 {
     static const char *const keys[] = {"xyz", "rpy", "mdh", NULL};
     if (fm_ymap_check(&r->doc, n, keys, r->err))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *xyz = fm_ymap_get(&r->doc, n, "xyz");
     yaml_node_t *rpy = fm_ymap_get(&r->doc, n, "rpy");
     yaml_node_t *dh = fm_ymap_get(&r->doc, n, "mdh");
@@ -136,14 +136,14 @@ static int read_origin(mreader *r, yaml_node_t *n, ybody *b, int *mdh)
                            "replaces 'xyz' and 'rpy': give one or the other");
         double p[4]; // alpha_{i-1}, a_{i-1}, d_i, theta offset
         if (fm_yvec(&r->doc, dh, p, 4, r->err))
-            return -1;
+            return fm_error_code(r->err);
         fm_mdh_origin(p[0], p[1], p[2], p[3], b->xyz, b->rpy);
         return 0;
     }
     if (xyz && fm_yvec(&r->doc, xyz, b->xyz, 3, r->err))
-        return -1;
+        return fm_error_code(r->err);
     if (rpy && fm_yvec(&r->doc, rpy, b->rpy, 3, r->err))
-        return -1;
+        return fm_error_code(r->err);
     return 0;
 }
 
@@ -157,13 +157,13 @@ static int read_mimic(mreader *r, yaml_node_t *n, ybody *b)
     b->mimic_node = n;
     b->mimic_mult = 1;
     if (fm_ymap_check(&r->doc, n, keys, r->err))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *ln = fm_ymap_need(&r->doc, n, "leader", r->err);
     if (!ln || fm_ystr(&r->doc, ln, b->mimic_name, sizeof b->mimic_name,
                        r->err) ||
         opt_num(r, n, "multiplier", -INFINITY, INFINITY, &b->mimic_mult) ||
         opt_num(r, n, "offset", -INFINITY, INFINITY, &b->mimic_off))
-        return -1;
+        return fm_error_code(r->err);
     if (b->mimic_mult == 0)
         return fm_yerr(&r->doc, fm_ymap_get(&r->doc, n, "multiplier"),
                        r->err, "a mimic multiplier of 0 is a fixed joint: "
@@ -181,7 +181,7 @@ static int read_limits(mreader *r, yaml_node_t *n, ybody *b)
     static const char *const keys[] = {"lower", "upper", "velocity",
                                        "effort", NULL};
     if (fm_ymap_check(&r->doc, n, keys, r->err))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *lo = fm_ymap_get(&r->doc, n, "lower");
     yaml_node_t *hi = fm_ymap_get(&r->doc, n, "upper");
     if (!lo != !hi)
@@ -190,7 +190,7 @@ static int read_limits(mreader *r, yaml_node_t *n, ybody *b)
     if (lo) {
         if (fm_ynum(&r->doc, lo, &b->q_lo, r->err) ||
             fm_ynum(&r->doc, hi, &b->q_hi, r->err))
-            return -1;
+            return fm_error_code(r->err);
         if (!(b->q_lo < b->q_hi))
             return fm_yerr(&r->doc, hi, r->err, "the upper position limit "
                            "must be above the lower one");
@@ -203,7 +203,7 @@ static int read_limits(mreader *r, yaml_node_t *n, ybody *b)
         if (!v)
             continue;
         if (fm_ynum(&r->doc, v, dst[k], r->err))
-            return -1;
+            return fm_error_code(r->err);
         if (!(*dst[k] > 0))
             return fm_yerr(&r->doc, v, r->err, "a %s limit must be "
                            "positive", pos[k]);
@@ -222,13 +222,13 @@ static int read_joint_extras(mreader *r, yaml_node_t *n, ybody *b)
     yaml_node_t *fc = fm_ymap_get(&r->doc, n, "friction");
     yaml_node_t *arm = fm_ymap_get(&r->doc, n, "armature");
     if (mn && read_mimic(r, mn, b))
-        return -1;
+        return fm_error_code(r->err);
     if (mn && (ln || fv || fc || arm))
         return fm_yerr(&r->doc, ln ? ln : fv ? fv : fc ? fc : arm, r->err,
                        "a mimic joint has no motor, limits or friction of "
                        "its own: they belong to its leader");
     if (ln && read_limits(r, ln, b))
-        return -1;
+        return fm_error_code(r->err);
     if ((fv || fc) && !b->actuated)
         return fm_yerr(&r->doc, fv ? fv : fc, r->err, "'damping' and "
                        "'friction' belong to an actuated joint; an "
@@ -237,10 +237,10 @@ static int read_joint_extras(mreader *r, yaml_node_t *n, ybody *b)
     b->fc_node = fc;
     if (fv && (b->has_fv = 1, fm_ynum_range(&r->doc, fv, 0, INFINITY, &b->fv,
                                             r->err)))
-        return -1;
+        return fm_error_code(r->err);
     if (fc && (b->has_fc = 1, fm_ynum_range(&r->doc, fc, 0, INFINITY, &b->fc,
                                             r->err)))
-        return -1;
+        return fm_error_code(r->err);
     return 0;
 }
 
@@ -258,7 +258,7 @@ static int read_joint(mreader *r, yaml_node_t *n, ybody *b)
     int type;
     yaml_node_t *tn = fm_ymap_need(&r->doc, n, "type", r->err);
     if (!tn || fm_yenum(&r->doc, tn, types, &type, r->err))
-        return -1;
+        return fm_error_code(r->err);
     b->jtype = jt[type];
     // a pivot is where a joint's tilting springs turn, not a joint property
     yaml_node_t *pv = fm_ymap_get(&r->doc, n, "pivot");
@@ -269,11 +269,11 @@ static int read_joint(mreader *r, yaml_node_t *n, ybody *b)
     if (fm_ymap_check(&r->doc, n, b->jtype == FM_JOINT_FIXED ? fixed_keys
                                                               : moving_keys,
                       r->err))
-        return -1;
+        return fm_error_code(r->err);
     int mdh = 0;
     yaml_node_t *on = fm_ymap_get(&r->doc, n, "origin");
     if (on && read_origin(r, on, b, &mdh))
-        return -1;
+        return fm_error_code(r->err);
     if (b->jtype == FM_JOINT_FIXED)
         return 0;
 
@@ -284,14 +284,14 @@ static int read_joint(mreader *r, yaml_node_t *n, ybody *b)
     } else {
         an = fm_ymap_need(&r->doc, n, "axis", r->err);
         if (!an || read_axis(r, an, b->axis))
-            return -1;
+            return fm_error_code(r->err);
     }
     b->actuated = 1;
     yaml_node_t *act = fm_ymap_get(&r->doc, n, "actuated");
     if (act && fm_ybool(&r->doc, act, &b->actuated, r->err))
-        return -1;
+        return fm_error_code(r->err);
     if (read_joint_extras(r, n, b))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *arm = fm_ymap_get(&r->doc, n, "armature");
     yaml_node_t *kn = fm_ymap_get(&r->doc, n, "k");
     yaml_node_t *dn = fm_ymap_get(&r->doc, n, "d");
@@ -319,7 +319,7 @@ static int read_flex(mreader *r, yaml_node_t *n, ybody *b)
     static const char *const tor_keys[] = {"k", "d", NULL};
     b->flex_node = n;
     if (fm_ymap_check(&r->doc, n, keys, r->err))
-        return -1;
+        return fm_error_code(r->err);
     if (fm_ymap_len(n) != 1)
         return fm_yerr(&r->doc, n, r->err, "'flex' takes exactly one of "
                        "'triaxial' or 'torsional'");
@@ -331,14 +331,14 @@ static int read_flex(mreader *r, yaml_node_t *n, ybody *b)
     if (tri) {
         b->flex = YFLEX_TRIAXIAL;
         if (fm_ymap_check(&r->doc, tri, tri_keys, r->err))
-            return -1;
+            return fm_error_code(r->err);
         // the pivot: signed distance along the joint axis from the joint
         // frame's origin (default 0, the origin itself)
         return need_kd(r, tri, "kz", "dz", &b->fk[0], &b->fd[0]) ||
                need_kd(r, tri, "kx", "dx", &b->fk[1], &b->fd[1]) ||
                need_kd(r, tri, "ky", "dy", &b->fk[2], &b->fd[2]) ||
                opt_num(r, tri, "pivot", -INFINITY, INFINITY, &b->pivot)
-                   ? -1 : 0;
+                   ? fm_error_code(r->err) : FM_OK;
     }
     yaml_node_t *tor = fm_ymap_get(&r->doc, n, "torsional");
     b->flex = YFLEX_TORSIONAL;
@@ -350,7 +350,7 @@ static int read_flex(mreader *r, yaml_node_t *n, ybody *b)
                        "the joint axis, which a pivot along that axis does "
                        "not move; 'pivot' belongs to 'triaxial'");
     if (fm_ymap_check(&r->doc, tor, tor_keys, r->err))
-        return -1;
+        return fm_error_code(r->err);
     return need_kd(r, tor, "k", "d", &b->fk[0], &b->fd[0]);
 }
 
@@ -363,7 +363,7 @@ static int read_mass(mreader *r, yaml_node_t *n, ybody *b)
     b->mass_node = n;
     if (!fm_yis_map(n)) {
         if (fm_ynum(&r->doc, n, &b->mass, r->err))
-            return -1;
+            return fm_error_code(r->err);
         if (!(b->mass > 0))
             return fm_yerr(&r->doc, n, r->err, "a mass must be positive "
                            "(leave it out for a massless frame)");
@@ -371,11 +371,11 @@ static int read_mass(mreader *r, yaml_node_t *n, ybody *b)
     }
     // a payload: the mass is a runtime parameter
     if (fm_ymap_check(&r->doc, n, keys, r->err))
-        return -1;
+        return fm_error_code(r->err);
     char name[FM_NAME_MAX];
     yaml_node_t *pn = fm_ymap_need(&r->doc, n, "param", r->err);
     if (!pn || fm_yident(&r->doc, pn, name, sizeof name, r->err))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *vn = fm_ymap_get(&r->doc, n, "value");
     int i = find_param(r->t, name);
     if (i >= 0 && vn)
@@ -388,9 +388,9 @@ static int read_mass(mreader *r, yaml_node_t *n, ybody *b)
     if (i < 0) {
         double v;
         if (fm_ynum(&r->doc, vn, &v, r->err))
-            return -1;
+            return fm_error_code(r->err);
         if ((i = fm_mr_add_param(r, name, v, FM_PARAM_MASS, pn)) < 0)
-            return -1;
+            return fm_error_code(r->err);
     }
     r->t->param[i].kind = FM_PARAM_MASS;
     b->mass = r->t->param[i].value;
@@ -406,12 +406,12 @@ static int read_inertia(mreader *r, yaml_node_t *n, ybody *b)
     static const char *const keys[] = {"xx", "yy", "zz", "xy", "xz", "yz",
                                        "unchecked", NULL};
     if (fm_ymap_check(&r->doc, n, keys, r->err))
-        return -1;
+        return fm_error_code(r->err);
     // unchecked: true takes the values as given (an imported URDF inertia
     // that is not physical, kept as the file has it)
     yaml_node_t *un = fm_ymap_get(&r->doc, n, "unchecked");
     if (un && fm_ybool(&r->doc, un, &b->inertia_unchecked, r->err))
-        return -1;
+        return fm_error_code(r->err);
     // the moments are required, the products default to zero
     for (int i = 0; i < 6; i++) {
         int rc = i < 3 ? need_num(r, n, keys[i], -INFINITY, INFINITY,
@@ -419,7 +419,7 @@ static int read_inertia(mreader *r, yaml_node_t *n, ybody *b)
                        : opt_num(r, n, keys[i], -INFINITY, INFINITY,
                                  &b->inertia[i]);
         if (rc)
-            return -1;
+            return fm_error_code(r->err);
     }
     const char *why;
     if (!b->inertia_unchecked && fm_inertia_check(b->inertia, &why))
@@ -433,22 +433,22 @@ static int read_segments(mreader *r, yaml_node_t *n, ybody *b)
     static const char *const axes[] = {"x", "y", "z", NULL};
     b->seg_node = n;
     if (fm_ymap_check(&r->doc, n, keys, r->err))
-        return -1;
+        return fm_error_code(r->err);
     long ns;
     yaml_node_t *nn = fm_ymap_need(&r->doc, n, "n", r->err);
     if (!nn || fm_yint(&r->doc, nn, 2, FM_SEG_MAX, &ns, r->err))
-        return -1;
+        return fm_error_code(r->err);
     b->nseg = (int)ns;
     yaml_node_t *an = fm_ymap_need(&r->doc, n, "axis", r->err);
     if (!an || fm_yenum(&r->doc, an, axes, &b->seg_axis, r->err))
-        return -1;
+        return fm_error_code(r->err);
     if (need_num(r, n, "length", 0, INFINITY, &b->seg_len))
-        return -1;
+        return fm_error_code(r->err);
     if (!(b->seg_len > 0))
         return fm_yerr(&r->doc, fm_ymap_get(&r->doc, n, "length"), r->err,
                        "a length must be positive");
     if (need_kd(r, n, "k", "d", &b->seg_k, &b->seg_d))
-        return -1;
+        return fm_error_code(r->err);
     if (!b->has_mass)
         return fm_yerr(&r->doc, n, r->err, "segments split a body's mass: "
                        "give it a 'mass' and an 'inertia'");
@@ -469,32 +469,32 @@ static int read_body(mreader *r, yaml_node_t *n, ybody *b)
     b->node = n;
     b->mass_param = -1;
     if (fm_ymap_check(&r->doc, n, keys, r->err))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *nn = fm_ymap_need(&r->doc, n, "name", r->err);
     if (!nn || fm_yident(&r->doc, nn, b->name, sizeof b->name, r->err))
-        return -1;
+        return fm_error_code(r->err);
     if (strcmp(b->name, "base") == 0)
         return fm_yerr(&r->doc, nn, r->err, "'base' names the world frame; "
                        "choose another body name");
     b->parent_node = fm_ymap_need(&r->doc, n, "parent", r->err);
     yaml_node_t *jn = fm_ymap_need(&r->doc, n, "joint", r->err);
     if (!b->parent_node || !jn || read_joint(r, jn, b))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *fn = fm_ymap_get(&r->doc, n, "flex");
     if (fn && read_flex(r, fn, b))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *mn = fm_ymap_get(&r->doc, n, "mass");
     if (mn && read_mass(r, mn, b))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *cn = fm_ymap_get(&r->doc, n, "com");
     yaml_node_t *in = fm_ymap_get(&r->doc, n, "inertia");
     if ((cn || in) && !b->has_mass)
         return fm_yerr(&r->doc, cn ? cn : in, r->err, "'%s' without a "
                        "'mass'", cn ? "com" : "inertia");
     if (cn && fm_yvec(&r->doc, cn, b->com, 3, r->err))
-        return -1;
+        return fm_error_code(r->err);
     if (in && read_inertia(r, in, b))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *sn = fm_ymap_get(&r->doc, n, "segments");
     return sn ? read_segments(r, sn, b) : 0;
 }
@@ -515,7 +515,7 @@ static int link_parents(mreader *r)
         ybody *b = &r->yb[i];
         char pname[FM_NAME_MAX];
         if (fm_ystr(&r->doc, b->parent_node, pname, sizeof pname, r->err))
-            return -1;
+            return fm_error_code(r->err);
         b->parent = -2;
         if (strcmp(pname, "base") == 0)
             b->parent = -1;
@@ -539,7 +539,7 @@ static int walk_tree(mreader *r)
         free(stack);
         free(seen);
         fm_error_set(r->err, FM_FAIL, "out of memory");
-        return -1;
+        return fm_error_code(r->err);
     }
     // roots pushed in reverse so that the first in the file comes out first
     int top = 0;
@@ -596,7 +596,8 @@ static int add_friction(mreader *r, const ybody *b, const char *prefix,
         return fm_yerr(&r->doc, at, r->err, "parameter name '%s%s' is too "
                        "long (at most %d characters)", prefix, b->name,
                        FM_NAME_MAX - 1);
-    return fm_mr_add_param(r, name, v, k, at) < 0 ? -1 : 0;
+    return fm_mr_add_param(r, name, v, k, at) < 0 ? fm_error_code(r->err)
+                                                  : FM_OK;
 }
 
 // after the walk: mimic leaders, limits and the unchecked flag onto the
@@ -651,10 +652,10 @@ static int finish_joints(mreader *r)
             continue;
         if (b->has_fv && add_friction(r, b, "damping_", b->fv,
                                       FM_PARAM_JOINT_DAMPING, b->fv_node))
-            return -1;
+            return fm_error_code(r->err);
         if (b->has_fc && add_friction(r, b, "friction_", b->fc,
                                       FM_PARAM_FRICTION, b->fc_node))
-            return -1;
+            return fm_error_code(r->err);
     }
     return 0;
 }
@@ -673,7 +674,7 @@ static int read_parameters(mreader *r, yaml_node_t *n)
         if (fm_yident(&r->doc, k, name, sizeof name, r->err) ||
             fm_ynum(&r->doc, fm_ymap_val_at(&r->doc, n, i), &v, r->err) ||
             fm_mr_add_param(r, name, v, FM_PARAM_OTHER, k) < 0)
-            return -1;
+            return fm_error_code(r->err);
     }
     return 0;
 }
@@ -690,11 +691,11 @@ static int read_tcp(mreader *r, yaml_node_t *n)
 {
     static const char *const keys[] = {"body", "xyz", "rpy", NULL};
     if (fm_ymap_check(&r->doc, n, keys, r->err))
-        return -1;
+        return fm_error_code(r->err);
     char name[FM_NAME_MAX];
     yaml_node_t *bn = fm_ymap_need(&r->doc, n, "body", r->err);
     if (!bn || fm_ystr(&r->doc, bn, name, sizeof name, r->err))
-        return -1;
+        return fm_error_code(r->err);
     const ybody *b = find_ybody(r, name);
     if (!b)
         return fm_yerr(&r->doc, bn, r->err, "unknown TCP body '%s'", name);
@@ -703,7 +704,7 @@ static int read_tcp(mreader *r, yaml_node_t *n)
     yaml_node_t *rpy = fm_ymap_get(&r->doc, n, "rpy");
     if ((xyz && fm_yvec(&r->doc, xyz, t->tcp_xyz, 3, r->err)) ||
         (rpy && fm_yvec(&r->doc, rpy, t->tcp_rpy, 3, r->err)))
-        return -1;
+        return fm_error_code(r->err);
     t->tcp_body = b->tip;
     for (int a = 0; a < 3; a++)
         t->tcp_xyz[a] -= b->tip_off[a];
@@ -723,25 +724,25 @@ static int read_poses(mreader *r, yaml_node_t *n)
     t->pose = calloc(np ? np : 1, sizeof *t->pose);
     if (!t->pose) {
         fm_error_set(r->err, FM_FAIL, "out of memory");
-        return -1;
+        return fm_error_code(r->err);
     }
     for (int i = 0; i < np; i++) {
         fm_pose *p = &t->pose[i];
         yaml_node_t *k = fm_ymap_key_at(&r->doc, n, i);
         yaml_node_t *v = fm_ymap_val_at(&r->doc, n, i);
         if (fm_yident(&r->doc, k, p->name, sizeof p->name, r->err))
-            return -1;
+            return fm_error_code(r->err);
         if (fm_yseq_len(v) != nact || !fm_yis_seq(v))
             return fm_yerr(&r->doc, v, r->err, "pose '%s' needs %d values, "
                            "one per actuated joint in DOF order, got %d",
                            p->name, nact, fm_yseq_len(v));
         if (!(p->q = malloc((nact ? nact : 1) * sizeof *p->q))) {
             fm_error_set(r->err, FM_FAIL, "out of memory");
-            return -1;
+            return fm_error_code(r->err);
         }
         t->npose = i + 1;
         if (fm_yvec(&r->doc, v, p->q, nact, r->err))
-            return -1;
+            return fm_error_code(r->err);
     }
     return 0;
 }
@@ -754,43 +755,43 @@ static int read_model(mreader *r)
     fm_topo *t = r->t;
     yaml_node_t *root = fm_ydoc_root(&r->doc);
     if (fm_ymap_check(&r->doc, root, keys, r->err))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *nn = fm_ymap_need(&r->doc, root, "name", r->err);
     if (!nn || fm_yident(&r->doc, nn, t->name, sizeof t->name, r->err))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *desc = fm_ymap_get(&r->doc, root, "description");
     if (desc && !fm_yis_scalar(desc))
         return fm_yerr(&r->doc, desc, r->err, "'description' is text");
     t->gravity[2] = -9.81;
     yaml_node_t *g = fm_ymap_get(&r->doc, root, "gravity");
     if (g && fm_yvec(&r->doc, g, t->gravity, 3, r->err))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *pn = fm_ymap_get(&r->doc, root, "parameters");
     if (pn && read_parameters(r, pn))
-        return -1;
+        return fm_error_code(r->err);
 
     yaml_node_t *bn = fm_ymap_need(&r->doc, root, "bodies", r->err);
     if (!bn)
-        return -1;
+        return fm_error_code(r->err);
     if (!fm_yis_seq(bn) || fm_yseq_len(bn) == 0)
         return fm_yerr(&r->doc, bn, r->err, "'bodies' is a non-empty list");
     r->nyb = fm_yseq_len(bn);
     if (!(r->yb = calloc(r->nyb, sizeof *r->yb))) {
         fm_error_set(r->err, FM_FAIL, "out of memory");
-        return -1;
+        return fm_error_code(r->err);
     }
     for (int i = 0; i < r->nyb; i++)
         if (read_body(r, fm_yseq_at(&r->doc, bn, i), &r->yb[i]))
-            return -1;
+            return fm_error_code(r->err);
     if (link_parents(r) || walk_tree(r) || finish_joints(r))
-        return -1;
+        return fm_error_code(r->err);
     if (fm_topo_ndof(t) == 0)
         return fm_yerr(&r->doc, bn, r->err, "the model has no degree of "
                        "freedom (every joint is fixed)");
 
     yaml_node_t *tn = fm_ymap_need(&r->doc, root, "tcp", r->err);
     if (!tn || read_tcp(r, tn))
-        return -1;
+        return fm_error_code(r->err);
     yaml_node_t *po = fm_ymap_get(&r->doc, root, "poses");
     return po ? read_poses(r, po) : 0;
 }
@@ -803,7 +804,7 @@ int fm_topo_read_yaml(const char *path, fm_topo *t, fm_error *err)
     r.err = err;
     r.t = t;
     if (fm_ydoc_load(&r.doc, path, err))
-        return -1;
+        return fm_error_code(err);
     snprintf(t->source, sizeof t->source, "%s", path);
     int rc = read_model(&r);
     free(r.yb);
@@ -813,5 +814,5 @@ int fm_topo_read_yaml(const char *path, fm_topo *t, fm_error *err)
             fm_error_set(err, FM_FAIL, "%s: cannot read the model", path);
         fm_topo_free(t);
     }
-    return rc;
+    return rc ? fm_error_code(err) : FM_OK;
 }

@@ -112,5 +112,5 @@ int fm_topo_rigid(const fm_topo *t, fm_topo *out, fm_error *err)
 oom:
     fm_topo_free(out);
     fm_error_set(err, FM_FAIL, "out of memory copying the topology");
-    return -1;
+    return FM_FAIL;
 }

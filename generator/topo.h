@@ -158,6 +158,7 @@ typedef struct fm_urdf_opts {
     void *check_ctx;
 } fm_urdf_opts;
 
+/* FM_OK, or FM_BADINPUT / FM_FAIL with err filled */
 int fm_urdf_import_opts(const char *urdf_path, const char *yaml_out_path,
                         const fm_urdf_opts *opts, fm_error *err);
 

@@ -6,6 +6,7 @@ bodies:
   - name: link1            # URDF joint 'j1'
     parent: base
     joint: {type: revolute, axis: [0, 0, 1],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0, 0.3], rpy: [0.05, -0.03, 0.1]}}
     mass: 1.25
     com: [0.01, -0.005, 0.052]
@@ -14,6 +15,7 @@ bodies:
   - name: link2            # URDF joint 'j2'
     parent: link1
     joint: {type: revolute, axis: [0, 1, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0, -0.06, 0.1]}}
     mass: 1.5
     com: [0.02, 0, 0.054]
@@ -22,6 +24,7 @@ bodies:
   - name: link3            # URDF joint 'j3'
     parent: link2
     joint: {type: revolute, axis: [1, 0, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0.05, 0, 0.1]}}
     mass: 1.75
     com: [0, -0.005, 0.056]
@@ -30,6 +33,7 @@ bodies:
   - name: link4            # URDF joint 'j4'
     parent: link3
     joint: {type: revolute, axis: [0, 0.6, 0.8],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0, -0.03, 0.1]}}
     mass: 2
     com: [0.01, 0, 0.058]
@@ -38,6 +42,7 @@ bodies:
   - name: link5            # URDF joint 'j5'
     parent: link4
     joint: {type: revolute, axis: [0, 0, 1],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0.05, -0.06, 0.1]}}
     mass: 1
     com: [0.02, -0.005, 0.05]
@@ -46,6 +51,7 @@ bodies:
   - name: link6            # URDF joint 'j6'
     parent: link5
     joint: {type: revolute, axis: [0, 1, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0, 0, 0.1]}}
     mass: 1.25
     com: [0, 0, 0.052]
@@ -54,6 +60,7 @@ bodies:
   - name: link7            # URDF joint 'j7'
     parent: link6
     joint: {type: revolute, axis: [1, 0, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0.05, -0.03, 0.1]}}
     mass: 1.5
     com: [0.01, -0.005, 0.054]
@@ -62,6 +69,7 @@ bodies:
   - name: link8            # URDF joint 'j8'
     parent: link7
     joint: {type: revolute, axis: [0, 0.6, 0.8],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0, -0.06, 0.1]}}
     mass: 1.75
     com: [0.02, 0, 0.056]
@@ -70,6 +78,7 @@ bodies:
   - name: link9            # URDF joint 'j9'
     parent: link8
     joint: {type: revolute, axis: [0, 0, 1],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0.05, 0, 0.1]}}
     mass: 2
     com: [0, -0.005, 0.058]
@@ -78,6 +87,7 @@ bodies:
   - name: link10            # URDF joint 'j10'
     parent: link9
     joint: {type: revolute, axis: [0, 1, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0, -0.03, 0.1]}}
     mass: 1
     com: [0.01, 0, 0.05]
@@ -86,6 +96,7 @@ bodies:
   - name: link11            # URDF joint 'j11'
     parent: link10
     joint: {type: revolute, axis: [1, 0, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0.05, -0.06, 0.1]}}
     mass: 1.25
     com: [0.02, -0.005, 0.052]
@@ -94,6 +105,7 @@ bodies:
   - name: link12            # URDF joint 'j12'
     parent: link11
     joint: {type: revolute, axis: [0, 0.6, 0.8],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0, 0, 0.1]}}
     mass: 1.5
     com: [0, 0, 0.054]
@@ -102,6 +114,7 @@ bodies:
   - name: link13            # URDF joint 'j13'
     parent: link12
     joint: {type: revolute, axis: [0, 0, 1],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0.05, -0.03, 0.1]}}
     mass: 1.75
     com: [0.01, -0.005, 0.056]
@@ -110,6 +123,7 @@ bodies:
   - name: link14            # URDF joint 'j14'
     parent: link13
     joint: {type: revolute, axis: [0, 1, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0, -0.06, 0.1]}}
     mass: 2
     com: [0.02, 0, 0.058]
@@ -118,6 +132,7 @@ bodies:
   - name: link15            # URDF joint 'j15'
     parent: link14
     joint: {type: revolute, axis: [1, 0, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0.05, 0, 0.1]}}
     mass: 1
     com: [0, -0.005, 0.05]
@@ -126,6 +141,7 @@ bodies:
   - name: link16            # URDF joint 'j16'
     parent: link15
     joint: {type: revolute, axis: [0, 0.6, 0.8],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0, -0.03, 0.1]}}
     mass: 1.25
     com: [0.01, 0, 0.052]
@@ -134,6 +150,7 @@ bodies:
   - name: link17            # URDF joint 'j17'
     parent: link16
     joint: {type: revolute, axis: [0, 0, 1],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0.05, -0.06, 0.1]}}
     mass: 1.5
     com: [0.02, -0.005, 0.054]
@@ -142,6 +159,7 @@ bodies:
   - name: link18            # URDF joint 'j18'
     parent: link17
     joint: {type: revolute, axis: [0, 1, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0, 0, 0.1]}}
     mass: 1.75
     com: [0, 0, 0.056]
@@ -150,6 +168,7 @@ bodies:
   - name: link19            # URDF joint 'j19'
     parent: link18
     joint: {type: revolute, axis: [1, 0, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0.05, -0.03, 0.1]}}
     mass: 2
     com: [0.01, -0.005, 0.058]
@@ -158,6 +177,7 @@ bodies:
   - name: link20            # URDF joint 'j20'
     parent: link19
     joint: {type: revolute, axis: [0, 0.6, 0.8],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0, -0.06, 0.1]}}
     mass: 1
     com: [0.02, 0, 0.05]
@@ -166,6 +186,7 @@ bodies:
   - name: link21            # URDF joint 'j21'
     parent: link20
     joint: {type: revolute, axis: [0, 0, 1],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0.05, 0, 0.1]}}
     mass: 1.25
     com: [0, -0.005, 0.052]
@@ -174,6 +195,7 @@ bodies:
   - name: link22            # URDF joint 'j22'
     parent: link21
     joint: {type: revolute, axis: [0, 1, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0, -0.03, 0.1]}}
     mass: 1.5
     com: [0.01, 0, 0.054]
@@ -182,6 +204,7 @@ bodies:
   - name: link23            # URDF joint 'j23'
     parent: link22
     joint: {type: revolute, axis: [1, 0, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0.05, -0.06, 0.1]}}
     mass: 1.75
     com: [0.02, -0.005, 0.056]
@@ -190,6 +213,7 @@ bodies:
   - name: link24            # URDF joint 'j24'
     parent: link23
     joint: {type: revolute, axis: [0, 0.6, 0.8],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0, 0, 0.1]}}
     mass: 2
     com: [0, 0, 0.058]
@@ -198,6 +222,7 @@ bodies:
   - name: link25            # URDF joint 'j25'
     parent: link24
     joint: {type: revolute, axis: [0, 0, 1],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0.05, -0.03, 0.1]}}
     mass: 1
     com: [0.01, -0.005, 0.05]
@@ -206,6 +231,7 @@ bodies:
   - name: link26            # URDF joint 'j26'
     parent: link25
     joint: {type: revolute, axis: [0, 1, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0, -0.06, 0.1]}}
     mass: 1.25
     com: [0.02, 0, 0.052]
@@ -214,6 +240,7 @@ bodies:
   - name: link27            # URDF joint 'j27'
     parent: link26
     joint: {type: revolute, axis: [1, 0, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0.05, 0, 0.1]}}
     mass: 1.5
     com: [0, -0.005, 0.054]
@@ -222,6 +249,7 @@ bodies:
   - name: link28            # URDF joint 'j28'
     parent: link27
     joint: {type: revolute, axis: [0, 0.6, 0.8],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0, -0.03, 0.1]}}
     mass: 1.75
     com: [0.01, 0, 0.056]
@@ -230,6 +258,7 @@ bodies:
   - name: link29            # URDF joint 'j29'
     parent: link28
     joint: {type: revolute, axis: [0, 0, 1],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0.05, -0.06, 0.1]}}
     mass: 2
     com: [0.02, -0.005, 0.058]
@@ -238,6 +267,7 @@ bodies:
   - name: link30            # URDF joint 'j30'
     parent: link29
     joint: {type: revolute, axis: [0, 1, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0, 0, 0.1]}}
     mass: 1
     com: [0, 0, 0.05]
@@ -246,6 +276,7 @@ bodies:
   - name: link31            # URDF joint 'j31'
     parent: link30
     joint: {type: revolute, axis: [1, 0, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0.05, -0.03, 0.1]}}
     mass: 1.25
     com: [0.01, -0.005, 0.052]
@@ -254,6 +285,7 @@ bodies:
   - name: link32            # URDF joint 'j32'
     parent: link31
     joint: {type: revolute, axis: [0, 0.6, 0.8],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0, -0.06, 0.1]}}
     mass: 1.5
     com: [0.02, 0, 0.054]
@@ -262,6 +294,7 @@ bodies:
   - name: link33            # URDF joint 'j33'
     parent: link32
     joint: {type: revolute, axis: [0, 0, 1],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0.05, 0, 0.1]}}
     mass: 1.75
     com: [0, -0.005, 0.056]
@@ -270,6 +303,7 @@ bodies:
   - name: link34            # URDF joint 'j34'
     parent: link33
     joint: {type: revolute, axis: [0, 1, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0, -0.03, 0.1]}}
     mass: 2
     com: [0.01, 0, 0.058]
@@ -278,6 +312,7 @@ bodies:
   - name: link35            # URDF joint 'j35'
     parent: link34
     joint: {type: revolute, axis: [1, 0, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0.05, -0.06, 0.1]}}
     mass: 1
     com: [0.02, -0.005, 0.05]
@@ -286,6 +321,7 @@ bodies:
   - name: link36            # URDF joint 'j36'
     parent: link35
     joint: {type: revolute, axis: [0, 0.6, 0.8],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0, 0, 0.1]}}
     mass: 1.25
     com: [0, 0, 0.052]
@@ -294,6 +330,7 @@ bodies:
   - name: link37            # URDF joint 'j37'
     parent: link36
     joint: {type: revolute, axis: [0, 0, 1],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0.05, -0.03, 0.1]}}
     mass: 1.5
     com: [0.01, -0.005, 0.054]
@@ -302,6 +339,7 @@ bodies:
   - name: link38            # URDF joint 'j38'
     parent: link37
     joint: {type: revolute, axis: [0, 1, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.04, 0.01, 0.1], rpy: [0, -0.06, 0.1]}}
     mass: 1.75
     com: [0.02, 0, 0.056]
@@ -310,6 +348,7 @@ bodies:
   - name: link39            # URDF joint 'j39'
     parent: link38
     joint: {type: revolute, axis: [1, 0, 0],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0, 0.01, 0.1], rpy: [0.05, 0, 0.1]}}
     mass: 2
     com: [0, -0.005, 0.058]
@@ -318,6 +357,7 @@ bodies:
   - name: link40            # URDF joint 'j40'
     parent: link39
     joint: {type: revolute, axis: [0, 0.6, 0.8],
+            limits: {lower: -3, upper: 3, velocity: 2, effort: 100},
             origin: {xyz: [0.02, 0.01, 0.1], rpy: [0, -0.03, 0.1]}}
     mass: 1
     com: [0.01, 0, 0.05]

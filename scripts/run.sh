@@ -15,4 +15,6 @@ $fm eval models/tx200.yaml --json > out/tx200-eval.json.tmp
 mv out/tx200-eval.json.tmp out/tx200-eval.json
 echo "== mill the paper's face-milling job (out/face-milling/)" >&2
 $fm mill jobs/face-milling.yaml -o out/face-milling
+echo "== simulate the flexible TX200 cutting the same pass (out/tx200-face/)" >&2
+$fm simulate jobs/tx200-face.yaml -o out/tx200-face --progress
 echo "done: see out/" >&2

@@ -14,8 +14,11 @@ packages=(
   gnuplot-nox                       # plots (SVG, PNG)
   python3                           # numeric checks in the CLI tests
   libcmocka-dev valgrind            # tests
+  g++                               # tests: C++ users of flexmill.h, generated/
+  python3-vtk9                      # tests: VTK's reader loads workpiece.vtp
   libopenblas0-pthread              # tests: the suite again with OpenBLAS's
                                     # LAPACK (scripts/test.sh, LD_LIBRARY_PATH)
+  locales                           # tests: a decimal-comma locale (below)
 )
 
 missing=()
@@ -31,6 +34,13 @@ if [ ${#missing[@]} -gt 0 ]; then
   export DEBIAN_FRONTEND=noninteractive
   $sudo apt-get update -qq
   $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi
+
+# tests/test_locale.c reads and writes numbers under LC_NUMERIC=de_DE
+# (decimal comma): generate that locale once
+if ! locale -a 2>/dev/null | grep -qiE '^de_DE\.utf-?8$'; then
+  echo "setup: generating the de_DE.UTF-8 locale (for the tests)" >&2
+  $sudo localedef -i de_DE -f UTF-8 de_DE.UTF-8 >&2
 fi
 
 # Installing OpenBLAS (ours, or one that libsundials-dev pulls in) makes it

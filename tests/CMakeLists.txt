@@ -56,6 +56,11 @@ set_target_properties(fmgenerated PROPERTIES COMPILE_OPTIONS
 target_sources(test_generated PRIVATE $<TARGET_OBJECTS:fmgenerated> ${FM_GEN_TABLE})
 target_include_directories(test_generated PRIVATE ${PROJECT_SOURCE_DIR}/generated)
 
+# test_oom makes allocations fail: every malloc, calloc and realloc of the
+# code linked in goes through its wrappers
+target_link_options(test_oom PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc
+                    -Wl,--wrap=realloc)
+
 # command-line tests: tests/cli/*.sh run the real executable
 file(GLOB FM_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(sh ${FM_CLI_TESTS})

@@ -296,10 +296,10 @@ static void check_mean(const scenario *sc)
 static void test_mean_down(void **state)
 {
     (void)state;
-    scenario s[] = {{2, 30, 0.13, 2, 5, 1, 1, 0.10},
-                    {2, 30, 0.05, 2, 2, 1, 1, 0.05},
-                    {3, 45, 0.20, 3, 3, 1, 1, 0.05},
-                    {4, 0, 0.10, 2, 5, 1, 0.1, 0.05}};
+    scenario s[] = {{2, 30, 0.13, 2, 5, 1, 1, 0.10, -1},
+                    {2, 30, 0.05, 2, 2, 1, 1, 0.05, -1},
+                    {3, 45, 0.20, 3, 3, 1, 1, 0.05, -1},
+                    {4, 0, 0.10, 2, 5, 1, 0.1, 0.05, -1}};
     for (size_t i = 0; i < sizeof s / sizeof *s; i++)
         check_mean(&s[i]);
 }
@@ -307,9 +307,9 @@ static void test_mean_down(void **state)
 static void test_mean_up(void **state)
 {
     (void)state;
-    scenario s[] = {{2, 30, 0.13, 2, 5, 0, 1, 0.10},
-                    {3, 45, 0.08, 3, 2.5, 0, 1, 0.05},
-                    {2, 0, 0.20, 2, 1, 0, 0.1, 0.05}};
+    scenario s[] = {{2, 30, 0.13, 2, 5, 0, 1, 0.10, -1},
+                    {3, 45, 0.08, 3, 2.5, 0, 1, 0.05, -1},
+                    {2, 0, 0.20, 2, 1, 0, 0.1, 0.05, -1}};
     for (size_t i = 0; i < sizeof s / sizeof *s; i++)
         check_mean(&s[i]);
 }
@@ -317,8 +317,8 @@ static void test_mean_up(void **state)
 static void test_mean_slot(void **state)
 {
     (void)state;
-    scenario s[] = {{2, 30, 0.10, 2, 10, 1, 1, 0.10},
-                    {4, 40, 0.05, 1, 10, 1, 1, 0.05}};
+    scenario s[] = {{2, 30, 0.10, 2, 10, 1, 1, 0.10, -1},
+                    {4, 40, 0.05, 1, 10, 1, 1, 0.05, -1}};
     for (size_t i = 0; i < sizeof s / sizeof *s; i++)
         check_mean(&s[i]);
 }
@@ -366,14 +366,14 @@ static void test_instantaneous(void **state)
 {
     (void)state;
     // dz 0.05 mm, and the default 0.1 mm
-    scenario s[] = {{2, 30, 0.13, 2, 5, 1, 1, 0.05},
-                    {2, 30, 0.13, 2, 5, 0, 1, 0.05},
-                    {3, 45, 0.10, 3, 10, 1, 1, 0.05},
-                    {4, 20, 0.08, 2, 2, 1, 1, 0.05},
-                    {2, 30, 0.13, 2, 5, 1, 1, 0.10},
-                    {2, 30, 0.13, 2, 5, 0, 1, 0.10},
-                    {3, 45, 0.10, 3, 10, 1, 1, 0.10},
-                    {4, 20, 0.08, 2, 2, 1, 1, 0.10}};
+    scenario s[] = {{2, 30, 0.13, 2, 5, 1, 1, 0.05, -1},
+                    {2, 30, 0.13, 2, 5, 0, 1, 0.05, -1},
+                    {3, 45, 0.10, 3, 10, 1, 1, 0.05, -1},
+                    {4, 20, 0.08, 2, 2, 1, 1, 0.05, -1},
+                    {2, 30, 0.13, 2, 5, 1, 1, 0.10, -1},
+                    {2, 30, 0.13, 2, 5, 0, 1, 0.10, -1},
+                    {3, 45, 0.10, 3, 10, 1, 1, 0.10, -1},
+                    {4, 20, 0.08, 2, 2, 1, 1, 0.10, -1}};
     for (size_t i = 0; i < sizeof s / sizeof *s; i++)
         check_inst(&s[i]);
 }
@@ -583,7 +583,7 @@ static void test_vibrating_tool(void **state)
     (void)state;
     const double R = D / 2, ap = 2e-3, W = 2e-3, x1 = 15e-3;
     const int N = 2, per_rev = 360, settle = 4 * per_rev;
-    scenario sc = {N, 30, 0.10, 2, 10, 1, 1, 0.05};
+    scenario sc = {N, 30, 0.10, 2, 10, 1, 1, 0.05, -1};
     double lo[3] = {0, -R - W, -1e-3}, hi[3] = {40e-3, R + W, ap};
     fm_error err = {0};
     fm_stock *st = fm_stock_block(lo, hi, 0.1e-3, &err);

@@ -668,28 +668,28 @@ static void test_bad_topology(void **state)
     fm_error err = {0};
     fm_tb_chain(&t, 3, FM_TB_DH);
     t.body[1].parent = 2;
-    assert_int_equal(fm_dyn_build(&t, &d, &err), -1);
+    assert_int_equal(fm_dyn_build(&t, &d, &err), FM_BADINPUT);
     assert_int_equal(err.code, FM_BADINPUT);
     assert_non_null(strstr(err.msg, "parent"));
     t.body[1].parent = 0;
     t.body[2].axis[0] = t.body[2].axis[1] = t.body[2].axis[2] = 0;
     err = (fm_error){0};
-    assert_int_equal(fm_dyn_build(&t, &d, &err), -1);
+    assert_int_equal(fm_dyn_build(&t, &d, &err), FM_BADINPUT);
     assert_non_null(strstr(err.msg, "axis"));
     t.body[2].axis[2] = 1;
     t.body[1].inertia[4] = NAN;
     err = (fm_error){0};
-    assert_int_equal(fm_dyn_build(&t, &d, &err), -1);
+    assert_int_equal(fm_dyn_build(&t, &d, &err), FM_BADINPUT);
     assert_non_null(strstr(err.msg, "finite"));
     t.body[1].inertia[4] = 0;
     t.body[0].mass = -1;
     err = (fm_error){0};
-    assert_int_equal(fm_dyn_build(&t, &d, &err), -1);
+    assert_int_equal(fm_dyn_build(&t, &d, &err), FM_BADINPUT);
     assert_non_null(strstr(err.msg, "negative"));
     t.body[0].mass = 1;
     t.tcp_body = 7;
     err = (fm_error){0};
-    assert_int_equal(fm_dyn_build(&t, &d, &err), -1);
+    assert_int_equal(fm_dyn_build(&t, &d, &err), FM_BADINPUT);
     fm_topo_free(&t);
 }
 

@@ -148,9 +148,10 @@ static void check_variant(const fm_model *m, const fm_topo *t, int rigid,
             const fm_gen_kernel *gk = kernel(g, fm_quantity_name[k]);
             call(g, gk, q, qd, p, out, w);
             const double *ref = fm_data_eval_at(m, d, rigid, k, q, qd);
-            // to rounding: gcc and tcc, loop and expanded M
+            // to rounding: gcc and tcc, loop and expanded M (1e-14 for
+            // a quantity that is zero, with round-off in one of them)
             agree(prefix, gk->name, out, ref, gk->nout,
-                  1e-12 * norm2(ref, gk->nout));
+                  1e-12 * norm2(ref, gk->nout) + 1e-14);
             // the oracle, as test_dyn does: relative to the quantity's
             // size, with a floor for quantities that are zero exactly
             assert_int_equal(o.nout[k], gk->nout);
@@ -161,9 +162,11 @@ static void check_variant(const fm_model *m, const fm_topo *t, int rigid,
         const fm_gen_kernel *mh = kernel(g, "mass_h");
         call(g, mh, q, qd, p, out, w);
         const double *M = fm_data_eval_at(m, d, rigid, FM_MASS, q, qd);
-        agree(prefix, "mass_h (M)", out, M, n * n, 1e-12 * norm2(M, n * n));
+        agree(prefix, "mass_h (M)", out, M, n * n,
+              1e-12 * norm2(M, n * n) + 1e-14);
         const double *h = fm_data_eval_at(m, d, rigid, FM_H, q, qd);
-        agree(prefix, "mass_h (h)", out + n * n, h, n, 1e-12 * norm2(h, n));
+        agree(prefix, "mass_h (h)", out + n * n, h, n,
+              1e-12 * norm2(h, n) + 1e-14);
     }
     free(q);
     free(qd);

@@ -136,7 +136,7 @@ static void test_material_errors(void **state)
     for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
         fm_error err = {0};
         const char *p = put("bad.yaml", bad[i].text);
-        assert_int_equal(fm_material_load(&m, p, &err), -1);
+        assert_int_equal(fm_material_load(&m, p, &err), FM_BADINPUT);
         expect_error(&err, p, bad[i].line, bad[i].col, bad[i].what);
     }
 }
@@ -219,7 +219,7 @@ static void test_job_errors(void **state)
         fm_error err = {0};
         const char *p = put("job.yaml", job_text(text, sizeof text,
                                                  bad[i].path, bad[i].extra));
-        assert_int_equal(fm_job_load(&j, p, NULL, &err), -1);
+        assert_int_equal(fm_job_load(&j, p, NULL, &err), FM_BADINPUT);
         if (bad[i].line)
             expect_error(&err, p, bad[i].line, bad[i].col, bad[i].what);
         else if (!strstr(err.msg, bad[i].what))
@@ -231,21 +231,21 @@ static void test_job_errors(void **state)
                         "  flute_length: 20\n");
     fm_job j;
     fm_error err = {0};
-    assert_int_equal(fm_job_load(&j, p, NULL, &err), -1);
+    assert_int_equal(fm_job_load(&j, p, NULL, &err), FM_BADINPUT);
     expect_error(&err, p, 3, 10, "integer");
     // the material error is reported in the material file
     put("mat2.yaml", "name: x\nsource: y\nKtc: 800\n");
     p = put("job2.yaml", "tool:\n  diameter: 10\n  teeth: 2\n  helix: 30\n"
                          "  flute_length: 20\nmaterial: mat2.yaml\n");
     memset(&err, 0, sizeof err);
-    assert_int_equal(fm_job_load(&j, p, NULL, &err), -1);
+    assert_int_equal(fm_job_load(&j, p, NULL, &err), FM_BADINPUT);
     assert_non_null(strstr(err.msg, "mat2.yaml:1:1: missing 'Kte'"));
     // sections of other readers are accepted only when named
     static const char *const robot[] = {"robot", NULL};
     p = put("job3.yaml", job_text(text, sizeof text, simple_path,
                                   "robot: {model: x}\n"));
     memset(&err, 0, sizeof err);
-    assert_int_equal(fm_job_load(&j, p, NULL, &err), -1);
+    assert_int_equal(fm_job_load(&j, p, NULL, &err), FM_BADINPUT);
     assert_int_equal(fm_job_load(&j, p, robot, &err), 0);
     fm_job_free(&j);
 }
@@ -318,7 +318,7 @@ static void test_gcode_errors(void **state)
         fm_path p = {{0, 0, 0}, NULL, 0, 0};
         fm_error err = {0};
         const char *f = put("bad.nc", bad[i].text);
-        assert_int_equal(fm_gcode_load(&p, f, &ctx, &err), -1);
+        assert_int_equal(fm_gcode_load(&p, f, &ctx, &err), FM_BADINPUT);
         expect_error(&err, f, bad[i].line, bad[i].col, bad[i].what);
         fm_path_free(&p);
     }

@@ -441,6 +441,39 @@ static void test_model_load(void **state)
         const double *F = fm_data_eval(m, d, 0, FM_F_SPRING);
         assert_ptr_equal(F, d->out[FM_F_SPRING]);
         assert_close(F[2], -(1e5 * 0.01 + 4e3 * 0.5), 1e-15, 0);
+        // what the topology knew: poses, the TCP, gravity
+        assert_int_equal(m->npose, 1);
+        assert_int_equal(fm_model_pose(m, "milling"), 0);
+        assert_int_equal(fm_model_pose(m, "nope"), -1);
+        assert_string_equal(m->tcp_body, "tool_y");
+        assert_close(m->tcp_rpy[0], M_PI, 1e-15, 0);
+        assert_close(m->gravity[2], -9.81, 0, 0);
+        assert_int_equal(fm_model_nq(m, 1), 2);
+        assert_int_equal(fm_model_dof(m, 1, 1), 1);
+        // the rigid state is its own: evaluating it leaves q alone, and
+        // evaluating at given vectors equals evaluating at d's state
+        d->qr[0] = 0.3;
+        d->qdr[1] = -0.7;
+        double Mr[4];
+        memcpy(Mr, fm_data_eval(m, d, 1, FM_MASS), sizeof Mr);
+        double qr[2] = {0.3, 0}, qdr[2] = {0, -0.7};
+        assert_memory_equal(fm_data_eval_at(m, d, 1, FM_MASS, qr, qdr), Mr,
+                            sizeof Mr);
+        assert_close(d->q[2], 0.01, 0, 0);
+        // mass_h is [M | h] of the variant
+        int n = m->ndof;
+        double M[16], h[4];
+        memcpy(M, fm_data_eval(m, d, 0, FM_MASS), sizeof M);
+        memcpy(h, fm_data_eval(m, d, 0, FM_H), sizeof h);
+        const double *Mh = fm_data_mass_h(m, d, 0);
+        assert_ptr_equal(Mh, d->mass_h);
+        for (int i = 0; i < n * n; i++)
+            assert_close(Mh[i], M[i], 1e-14, 1e-300);
+        for (int i = 0; i < n; i++)
+            assert_close(Mh[n * n + i], h[i], 1e-14, 1e-300);
+        Mh = fm_data_mass_h_at(m, d, 1, qr, qdr);
+        for (int i = 0; i < 4; i++)
+            assert_close(Mh[i], Mr[i], 1e-14, 1e-300);
         fm_data_free(d);
         fm_model_free(m);
     }

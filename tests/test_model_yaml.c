@@ -614,10 +614,12 @@ static void test_inertia_check(void **state)
     const char *why;
     static const double good[][6] = {
         {1, 1, 1, 0, 0, 0}, {1, 1, 2, 0, 0, 0}, {0.9, 0.2, 0.85, 0.03, 0, 0},
+        {0, 1, 1, 0, 0, 0}, // a thin rod: positive semi-definite, physical
+        {0, 0, 0, 0, 0, 0}, // a point mass
     };
     static const double bad[][6] = {
         {1, 1, 2.01, 0, 0, 0}, {1, 1, 1, 1, 0, 0}, {-1, 1, 1, 0, 0, 0},
-        {0, 1, 1, 0, 0, 0}, {1, 1, NAN, 0, 0, 0},
+        {1, 1, 1, 2, 0, 0}, {1, 1, NAN, 0, 0, 0},
         {1, 1, 1.5, 0.9, 0, 0}, // PD, but the principal moments do not obey
     };
     for (size_t i = 0; i < sizeof good / sizeof good[0]; i++)
@@ -700,7 +702,7 @@ static void test_mutations_never_crash(void **state)
                 continue;
             }
             nbad++;
-            assert_int_equal(rc, -1);
+            assert_int_equal(rc, FM_BADINPUT);
             if (err.code != FM_BADINPUT ||
                 strncmp(err.msg, head, strlen(head)) != 0) {
                 print_error("mutation %d of %s: code %d \"%s\"\n", it,
@@ -730,7 +732,7 @@ static void test_bad_inputs(void **state)
         {"bad_wrong_type", "6:11", "expected a number, got a list"},
         {"bad_number", "6:11", "bad number '1kg'"},
         {"bad_mass_nonpositive", "6:11", "a mass must be positive"},
-        {"bad_inertia_not_pd", "7:14", "not positive definite"},
+        {"bad_inertia_not_pd", "7:14", "not positive semi-definite"},
         {"bad_inertia_triangle", "7:14", "triangle inequality"},
         {"bad_inertia_no_mass", "6:14", "'inertia' without a 'mass'"},
         {"bad_axis_zero", "5:35", "non-zero direction"},

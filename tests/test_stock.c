@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "mill/mesh.h"
 #include "mill/stock_impl.h"
 
 #define MM 1e-3
@@ -836,7 +837,7 @@ static void test_compare_offset(void **state)
     assert_close(d.sum_abs[1], 2 * rows / ideal->n[1] * 20 * MM, 1e-12, 0);
     // a different grid is an error
     fm_stock *other = block(30 * MM, 20 * MM, 10 * MM, 2 * h);
-    assert_int_equal(fm_stock_compare(act, other, &d, NULL, &err), -1);
+    assert_int_equal(fm_stock_compare(act, other, &d, NULL, &err), FM_BADINPUT);
     assert_int_equal(err.code, FM_BADINPUT);
     fm_stock_free(other);
     fm_stock_free(ideal);
@@ -968,13 +969,11 @@ static void test_stl(void **state)
                      2 * (2 * M_PI * 2.5 * MM + 6 * MM);
     assert_near(v, fm_stock_volume(s), outline * h * h);
     fclose(f);
-    // a pipe cannot take the triangle count at the end: an error
+    // any stream, a pipe too: the count is known before the first byte
     FILE *p = popen("cat > /dev/null", "w");
     assert_non_null(p);
-    err.code = 0;
-    assert_int_equal(fm_stock_write_stl(s, p, &err), -1);
-    assert_int_equal(err.code, FM_FAIL);
-    pclose(p);
+    assert_int_equal(fm_stock_write_stl(s, p, &err), 0);
+    assert_int_equal(pclose(p), 0);
     // nothing left: a valid empty STL
     fm_cyl all = {{10 * MM, 7.5 * MM, -1 * MM}, {0, 0, 1}, 20 * MM, 20 * MM};
     fm_stock_cut(s, &all, &all);
@@ -984,6 +983,116 @@ static void test_stl(void **state)
     assert_int_equal(ftell(f), 84);
     fclose(f);
     fm_stock_free(s);
+}
+
+// flat faces merge: a block's mesh costs triangles along its edges, not
+// over its faces, and the merged mesh is the unmerged one's surface
+static void test_mesh_merge(void **state)
+{
+    (void)state;
+    double h = 0.25 * MM, X = 30 * MM, Y = 20 * MM, Z = 10 * MM;
+    fm_stock *s = block(X, Y, Z, h);
+    fm_mesh mesh;
+    fm_error err = {0};
+    assert_int_equal(fm_stock_mesh(s, NULL, 0, &mesh, &err), FM_OK);
+    // one lattice quad per cell of each face (the faces' area / h^2)
+    double faces = 2 * (X * Y + Y * Z + X * Z) / (h * h);
+    assert_true(mesh.quads > 0.95 * faces && mesh.quads < 1.05 * faces);
+    // all but a ring along the 12 edges merged, one patch per face (the
+    // ring is about 2 quads per lattice step of edge: 35200 quads, 33304
+    // merged, 5664 triangles against 70400 unmerged)
+    assert_true(mesh.quads_merged > 0.9 * mesh.quads);
+    assert_true(mesh.quads - mesh.quads_merged < 2.5 * 4 * (X + Y + Z) / h);
+    assert_true(mesh.ntri < 0.1 * 2 * mesh.quads);
+    assert_int_equal(mesh.patches, 6);
+    // every merged triangle lies in a face plane of the block
+    int off = 0;
+    for (long k = 0; k < 3 * mesh.ntri; k++) {
+        const float *p = mesh.pt[k];
+        int on = 0;
+        for (int a = 0; a < 3; a++) {
+            double hi = a == 0 ? X : a == 1 ? Y : Z;
+            on |= p[a] == 0.0f || p[a] == (float)hi;
+        }
+        off += !on;
+    }
+    // off a face: the bevel vertices of the 12 edges only
+    assert_true(off < 3 * 2 * 4 * (X + Y + Z) / h * 3);
+    FILE *f = tmpfile();
+    assert_non_null(f);
+    assert_int_equal(fm_mesh_write_stl(&mesh, f, "block", &err), FM_OK);
+    unsigned long nt;
+    double v = stl_check(f, &nt, 1);
+    assert_int_equal(nt, mesh.ntri);
+    assert_near(v, fm_stock_volume(s), 4 * (X + Y + Z) * h * h);
+    fclose(f);
+    fm_mesh_free(&mesh);
+    fm_stock_free(s);
+}
+
+// the deviation field: a floor milled 20 um too deep reads -20 um on its
+// vertices, the untouched faces 0; the .vtp holds it
+static void test_mesh_deviation(void **state)
+{
+    (void)state;
+    double h = 0.25 * MM, dz = 0.02 * MM;
+    fm_stock *ideal = block(30 * MM, 20 * MM, 10 * MM, h);
+    fm_stock *act = fm_stock_copy(ideal);
+    fm_cyl a = vcyl(12 * MM, -5 * MM, 5 * MM, 3 * MM);
+    fm_cyl b = vcyl(12 * MM, 25 * MM, 5 * MM, 3 * MM);
+    fm_stock_cut(ideal, &a, &b);
+    a.tip[2] -= dz, b.tip[2] -= dz;
+    fm_stock_cut(act, &a, &b);
+    fm_mesh mesh;
+    fm_error err = {0};
+    assert_int_equal(fm_stock_mesh(act, ideal, 1e-7, &mesh, &err), FM_OK);
+    assert_non_null(mesh.dev);
+    int floor = 0, untouched = 0, other = 0;
+    double lo = INFINITY, hi = -INFINITY;
+    for (long k = 0; k < 3 * mesh.ntri; k++) {
+        double d = mesh.dev[k], z = mesh.pt[k][2];
+        if (isnan(d))
+            continue;
+        lo = fmin(lo, d), hi = fmax(hi, d);
+        if (fabs(z - (5 * MM - dz)) < 1e-9 && fabs(d + dz) < 1e-9)
+            floor++;
+        else if (d == 0)
+            untouched++;
+        else
+            other++;
+    }
+    assert_true(floor > 10 && untouched > 100);
+    assert_near(lo, -dz, 1e-9);
+    assert_true(hi <= 1e-7);
+    // a tolerance above the offset reads it as no deviation at all
+    fm_mesh coarse;
+    assert_int_equal(fm_stock_mesh(act, ideal, 1.0 * MM, &coarse, &err), FM_OK);
+    for (long k = 0; k < 3 * coarse.ntri; k++)
+        assert_true(coarse.dev[k] == 0 || isnan(coarse.dev[k]));
+    fm_mesh_free(&coarse);
+    // the .vtp: points welded, the counts in the header
+    FILE *f = tmpfile();
+    assert_non_null(f);
+    long np = 0;
+    assert_int_equal(fm_mesh_write_vtp(&mesh, f, &np, &err), FM_OK);
+    assert_true(np > 0 && np < 3 * mesh.ntri);
+    rewind(f);
+    char line[512], want[128];
+    snprintf(want, sizeof want, "NumberOfPoints=\"%ld\"", np);
+    int seen = 0;
+    while (fgets(line, sizeof line, f))
+        seen |= strstr(line, want) != NULL;
+    assert_true(seen);
+    fclose(f);
+    // another grid is refused
+    fm_stock *other_grid = block(30 * MM, 20 * MM, 10 * MM, 2 * h);
+    fm_mesh bad;
+    assert_int_equal(fm_stock_mesh(act, other_grid, 0, &bad, &err),
+                     FM_BADINPUT);
+    fm_stock_free(other_grid);
+    fm_mesh_free(&mesh);
+    fm_stock_free(act);
+    fm_stock_free(ideal);
 }
 
 /* the rays hold sorted, disjoint, non-empty intervals inside the block */
@@ -1065,6 +1174,8 @@ int main(void)
         cmocka_unit_test(test_queries),
         cmocka_unit_test(test_compare_offset),
         cmocka_unit_test(test_stl),
+        cmocka_unit_test(test_mesh_merge),
+        cmocka_unit_test(test_mesh_deviation),
         cmocka_unit_test(test_random_moves),
     };
     // FM_TEST_FILTER=test_stl runs one test (cmocka wildcards)

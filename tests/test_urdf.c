@@ -1,6 +1,10 @@
 /* test_urdf.c: URDF import: tree order, name mapping, inertial rotation,
  * the overlay, the benchmark chain, atomic output and every error class
- * with its line. */
+ * with its line; what real files need (tests/data/models/urdf/, one file
+ * per case): renamed and colliding names, a robot without a name,
+ * inertias kept, corrected or refused, mimic joints against a closed form
+ * and against the same robot frozen, --freeze, limits and joint dynamics
+ * through the model, the generated header and fm_model. */
 #include "fmtest.h"
 
 #include <math.h>
@@ -9,8 +13,11 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "generator/dyn.h"
+#include "generator/emit.h"
 #include "generator/model_int.h"
 #include "generator/topo.h"
+#include "load/load.h"
 
 typedef struct fx {
     char dir[256];
@@ -201,7 +208,9 @@ static void test_bad_urdf(void **state)
     static const struct { const char *file, *where, *what; } cases[] = {
         {"bad_xml.urdf", "38:1", "malformed XML"},
         {"bad_root.urdf", "2:1", "the root element must be <robot>"},
-        {"bad_floating.urdf", "27:1", "type 'floating' is not supported"},
+        {"bad_floating.urdf", "27:1", "joint 'rail' is floating: flexmill "
+         "models fixed-base machines (the root link is the base); weld it "
+         "at its origin with --freeze rail"},
         {"bad_unknown_link.urdf", "28:1", "unknown link 'slide'"},
         {"bad_two_parents.urdf", "27:1", "link '2nd_arm' is the child of two"
                                          " joints ('elbow' and 'rail')"},
@@ -211,15 +220,23 @@ static void test_bad_urdf(void **state)
         {"bad_number.urdf", "24:1", "xyz=\"0.4 0 nan\" of <origin>: "
                                     "expected 3 numbers"},
         {"bad_number_count.urdf", "24:1", "expected 3 numbers"},
-        {"bad_inertia.urdf", "14:1", "triangle inequality"},
         {"bad_mass.urdf", "11:1", "negative mass"},
-        {"bad_reserved_name.urdf", "16:1", "link name 'sqrt' (as 'sqrt') is "
-                                           "reserved"},
-        {"bad_name_clash.urdf", "16:1", "links 'arm-1' and 'arm_1' both map"},
         {"bad_zero_axis.urdf", "25:1", "joint 'elbow': zero axis"},
-        {"bad_mimic.urdf", "26:1", "mimic joints are not supported"},
         {"bad_dup_link.urdf", "16:1", "link 'tool' is defined twice"},
         {"no_dof.urdf", "2:1", "no moving joint"},
+        {"bad_inertia_negative.urdf", "6:1", "link 'arm': the inertia has a "
+         "negative principal moment (principal moments -0.01, 0.01, 0.03), "
+         "beyond the rounding of the file's digits"},
+        {"bad_only_floating.urdf", "5:1", "the only movable joint of the "
+         "robot is floating ('free'): flexmill models fixed-base machines"},
+        {"bad_xacro.urdf", "3:1", "<xacro:include> is xacro, not URDF: "
+         "expand it first: xacro ROBOT.urdf.xacro > ROBOT.urdf"},
+        {"bad_xacro_subst.urdf", "6:1", "<origin> has a xacro ${...} or "
+         "$(...) substitution: this is xacro, not URDF"},
+        {"massless_jaw.urdf", "8:1", "joint 'jaw_joint' moves no mass and "
+         "no inertia (link 'jaw' and what hangs from it have no <inertial> "
+         "with a mass): M would be singular; weld it with --freeze "
+         "jaw_joint"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char path[1024], head[1100];
@@ -227,7 +244,7 @@ static void test_bad_urdf(void **state)
         snprintf(head, sizeof head, "%s:%s: ", path, cases[i].where);
         fm_error err = {0};
         int rc = fm_urdf_import(path, NULL, NULL, f->out, &err);
-        if (rc != -1 || err.code != FM_BADINPUT ||
+        if (rc != FM_BADINPUT || err.code != FM_BADINPUT ||
             strncmp(err.msg, head, strlen(head)) != 0 ||
             !strstr(err.msg, cases[i].what)) {
             print_error("%s: expected \"%s%s\", got rc %d code %d \"%s\"\n",
@@ -258,7 +275,7 @@ static void test_bad_overlay(void **state)
         snprintf(head, sizeof head, "%s:%s: ", path, cases[i].where);
         fm_error err = {0};
         int rc = fm_urdf_import(urdf, path, NULL, f->out, &err);
-        if (rc != -1 || err.code != FM_BADINPUT ||
+        if (rc != FM_BADINPUT || err.code != FM_BADINPUT ||
             strncmp(err.msg, head, strlen(head)) != 0 ||
             !strstr(err.msg, cases[i].what)) {
             print_error("%s: expected \"%s%s\", got rc %d code %d \"%s\"\n",
@@ -269,16 +286,18 @@ static void test_bad_overlay(void **state)
     }
     // the TCP link must exist and move
     fm_error err = {0};
-    assert_int_equal(fm_urdf_import(urdf, NULL, "nope", f->out, &err), -1);
+    assert_int_equal(fm_urdf_import(urdf, NULL, "nope", f->out, &err),
+                     FM_BADINPUT);
     assert_int_equal(err.code, FM_BADINPUT);
     assert_non_null(strstr(err.msg, "no link 'nope' for the TCP"));
     memset(&err, 0, sizeof err);
-    assert_int_equal(fm_urdf_import(urdf, NULL, "world", f->out, &err), -1);
+    assert_int_equal(fm_urdf_import(urdf, NULL, "world", f->out, &err),
+                     FM_BADINPUT);
     assert_non_null(strstr(err.msg, "tree.urdf:10:1: the TCP cannot be on "
                                     "the root link"));
     memset(&err, 0, sizeof err);
     assert_int_equal(fm_urdf_import("/nonexistent.urdf", NULL, NULL, f->out,
-                                    &err), -1);
+                                    &err), FM_BADINPUT);
     assert_int_equal(err.code, FM_BADINPUT);
 }
 
@@ -354,12 +373,480 @@ static void test_atomic_output(void **state)
     fclose(o);
     fm_error err = {0};
     assert_int_equal(fm_urdf_import(data("bad_mass.urdf"), NULL, NULL, f->out,
-                                    &err), -1);
+                                    &err), FM_BADINPUT);
     char buf[64] = "";
     o = fopen(f->out, "r");
     assert_non_null(fgets(buf, sizeof buf, o));
     fclose(o);
     assert_string_equal(buf, "previous\n");
+}
+
+//---- what real files need ----
+
+// the notes of one import, one per line
+typedef struct notes {
+    char text[16384];
+} notes;
+
+static void collect(void *ctx, const char *msg)
+{
+    notes *n = ctx;
+    size_t len = strlen(n->text);
+    snprintf(n->text + len, sizeof n->text - len, "%s\n", msg);
+}
+
+// import a test file with options; notes collected into n (may be NULL)
+static int import_with(fx *f, const char *urdf, fm_urdf_opts *o, notes *n,
+                       fm_error *err)
+{
+    char in[1024];
+    snprintf(in, sizeof in, "%s", data(urdf));
+    if (n) {
+        n->text[0] = 0;
+        o->note = collect;
+        o->note_ctx = n;
+    }
+    return fm_urdf_import_opts(in, f->out, o, err);
+}
+
+// import with options and read the model back; fails the test on error
+static void import_opts_ok(fx *f, const char *urdf, fm_urdf_opts *o,
+                           notes *n, fm_topo *t)
+{
+    fm_error err = {0};
+    if (import_with(f, urdf, o, n, &err)) {
+        print_error("import %s: %s\n", urdf, err.msg);
+        fail();
+    }
+    if (fm_topo_read_yaml(f->out, t, &err)) {
+        print_error("read back %s: %s\n", urdf, err.msg);
+        fail();
+    }
+}
+
+// 1 if the written YAML holds the text
+static int yaml_has(const fx *f, const char *text)
+{
+    FILE *in = fopen(f->out, "rb");
+    static char buf[65536];
+    size_t n = in ? fread(buf, 1, sizeof buf - 1, in) : 0;
+    if (in)
+        fclose(in);
+    buf[n] = 0;
+    return strstr(buf, text) != NULL;
+}
+
+#define assert_has(hay, needle)                                            \
+    do {                                                                   \
+        if (!strstr((hay), (needle))) {                                    \
+            print_error("no \"%s\" in:\n%s\n", (needle), (hay));           \
+            fail();                                                        \
+        }                                                                  \
+    } while (0)
+
+// 'base' (ROS-Industrial), names that would clash, reserved words and
+// prefixes: renamed, each rename noted and kept in the YAML
+static void test_names(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    notes n;
+    fm_topo t;
+    import_opts_ok(f, "names.urdf", &o, &n, &t);
+    static const char *const body[] = {"base_2", "arm_1_2", "arm_1",
+                                       "arm_1_3", "sqrt_", "n_fm_tool",
+                                       "base_"};
+    assert_int_equal(t.nbody, 7);
+    for (int i = 0; i < 7; i++)
+        assert_string_equal(t.body[i].name, body[i]);
+    assert_has(n.text, "names.urdf:5:1: note: link 'base' is body 'base_2' "
+                       "('base' names the world frame of flexmill models)");
+    assert_has(n.text, "names.urdf:6:1: note: link 'arm-1' is body 'arm_1_2' "
+                       "(another link maps to the same name)");
+    assert_has(n.text, "names.urdf:8:1: note: link 'arm.1' is body 'arm_1_3'");
+    assert_has(n.text, "link 'sqrt' is body 'sqrt_' (reserved in generated C)");
+    assert_has(n.text, "link 'fm_tool' is body 'n_fm_tool'");
+    assert_null(strstr(n.text, "'arm_1' is body")); // kept as in the file
+    assert_null(strstr(n.text, "'base_' is body"));
+    assert_true(yaml_has(f, "# renamed: link 'base' is body 'base_2'"));
+    assert_true(yaml_has(f, "- name: arm_1_2            # URDF joint 'j1', "
+                            "link 'arm-1'"));
+    fm_topo_free(&t);
+}
+
+// a <robot> without a name is named after the file, with a warning
+static void test_no_name(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    notes n;
+    fm_topo t;
+    import_opts_ok(f, "no_name.urdf", &o, &n, &t);
+    assert_string_equal(t.name, "no_name");
+    assert_has(n.text, "no_name.urdf:3:1: warning: the <robot> has no name: "
+                       "named 'no_name' after the file");
+    assert_true(yaml_has(f, "# the <robot> has no name"));
+    fm_topo_free(&t);
+}
+
+// the root's inertia is never looked at; a rod's izz = 0 is physical; a
+// triangle violation is kept with a warning, corrected by --fix-inertia,
+// refused by --strict, as is the rod there
+static void test_inertia_policies(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    notes n;
+    fm_topo t;
+    import_opts_ok(f, "inertia.urdf", &o, &n, &t);
+    assert_int_equal(t.nbody, 2);
+    const fm_body *rod = &t.body[0], *plate = &t.body[1];
+    assert_true(rod->inertia[2] == 0 && rod->inertia[0] == 0.00012);
+    assert_false(rod->inertia_unchecked);
+    assert_true(plate->inertia[2] == 0.021);
+    assert_true(plate->inertia_unchecked);
+    assert_has(n.text, "inertia.urdf:15:1: warning: link 'plate': principal "
+                       "moments 0.01, 0.01, 0.021 violate the triangle "
+                       "inequality (I1 + I2 >= I3) by 4.8%: kept as is "
+                       "(--fix-inertia corrects it, --strict refuses it)");
+    assert_null(strstr(n.text, "'rod'"));
+    assert_null(strstr(n.text, "'root'"));
+    assert_true(yaml_has(f, "unchecked: true}"));
+    fm_topo_free(&t);
+
+    o.inertia = FM_URDF_FIX;
+    import_opts_ok(f, "inertia.urdf", &o, &n, &t);
+    plate = &t.body[1];
+    assert_close(plate->inertia[2], 0.02, 1e-15, 0);
+    assert_true(plate->inertia[0] == 0.01 && plate->inertia[1] == 0.01);
+    assert_false(plate->inertia_unchecked);
+    assert_has(n.text, "note: link 'plate': principal moments 0.01, 0.01, "
+                       "0.021 violate the triangle inequality (I1 + I2 >= I3)"
+                       " by 4.8%: corrected to 0.01, 0.01, 0.02 "
+                       "(--fix-inertia)");
+    fm_topo_free(&t);
+
+    o.inertia = FM_URDF_STRICT;
+    fm_error err = {0};
+    assert_int_equal(import_with(f, "inertia.urdf", &o, NULL, &err), FM_BADINPUT);
+    assert_int_equal(err.code, FM_BADINPUT);
+    assert_has(err.msg, "inertia.urdf:11:1: link 'rod': inertia is not "
+                        "positive definite (--strict)");
+    memset(&err, 0, sizeof err);
+    assert_int_equal(import_with(f, "bad_inertia.urdf", &o, NULL, &err), FM_BADINPUT);
+    assert_has(err.msg, "bad_inertia.urdf:14:1: link '2nd_arm': principal "
+                        "moments of inertia violate the triangle inequality");
+    // by default the same file imports
+    o.inertia = FM_URDF_KEEP;
+    memset(&err, 0, sizeof err);
+    assert_int_equal(import_with(f, "bad_inertia.urdf", &o, NULL, &err), 0);
+}
+
+// M, F_gravity, h, J and Jdot*qd of a model at (q, qd), by the generator's
+// expressions
+typedef struct eval {
+    double M[64], g[8], h[8], J[48], jd[6];
+} eval;
+
+static void eval_at(const fm_topo *t, const double *q, const double *qd,
+                    eval *e)
+{
+    fm_dyn d;
+    fm_error err = {0};
+    if (fm_dyn_build(t, &d, &err)) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
+    int n = d.ndof;
+    assert_true(n <= 8);
+    fm_ex_eval_many(d.pool, d.out[FM_MASS], n * n, q, qd, NULL, NULL, e->M);
+    fm_ex_eval_many(d.pool, d.out[FM_F_GRAVITY], n, q, qd, NULL, NULL, e->g);
+    fm_ex_eval_many(d.pool, d.out[FM_H], n, q, qd, NULL, NULL, e->h);
+    fm_ex_eval_many(d.pool, d.out[FM_J_TCP], 6 * n, q, qd, NULL, NULL, e->J);
+    fm_ex_eval_many(d.pool, d.out[FM_JDQD_TCP], 6, q, qd, NULL, NULL, e->jd);
+    fm_dyn_free(&d);
+}
+
+// two links geared by a mimic ratio r and offset o: b turns by r q + o
+// relative to a, so its absolute angle is phi = (1 + r) q + o and
+//   M = Ia + ma la^2 + (Ib + mb lb^2)(1 + r)^2 + mb L^2
+//       + 2 mb L lb (1 + r) cos(r q + o)
+//   F_g = g [ma la c(q) + mb (L c(q) + lb (1 + r) c(phi))]
+//   h = -mb L lb (1 + r) r sin(r q + o) qd^2
+// (axes along y, gravity -z: a point at distance l along the link's x is
+// at l (cos, 0, -sin) of its angle); the TCP, 0.4 along b, moves with
+// dx/dq = -L s(q) - 0.4 (1 + r) s(phi)
+static void test_mimic_gear(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    fm_topo t;
+    import_opts_ok(f, "gear.urdf", &o, NULL, &t);
+    assert_int_equal(fm_topo_ndof(&t), 1);
+    assert_int_equal(t.nbody, 3);
+    const fm_body *b = &t.body[1];
+    assert_string_equal(b->name, "b");
+    assert_true(b->mimic && b->mimic_of == 0);
+    assert_true(b->mimic_mult == -0.5 && b->mimic_off == 0.3);
+    assert_int_equal(b->limits, 0); // a mimic has no limits of its own
+    assert_true(yaml_has(f, "mimic: {leader: a, multiplier: -0.5, offset: "
+                            "0.3}"));
+    const double ma = 2, la = 0.3, Ia = 0.05, mb = 1.5, lb = 0.2, Ib = 0.02;
+    const double L = 0.5, r = -0.5, off = 0.3, g = 9.81;
+    for (double q = -1.3; q < 2; q += 0.45) {
+        double qv[1] = {q}, qd[1] = {0.7}, ph = (1 + r) * q + off;
+        eval e;
+        eval_at(&t, qv, qd, &e);
+        double M = Ia + ma * la * la + (Ib + mb * lb * lb) * (1 + r) * (1 + r) +
+                   mb * L * L + 2 * mb * L * lb * (1 + r) * cos(r * q + off);
+        double Fg = g * (ma * la * cos(q) +
+                         mb * (L * cos(q) + lb * (1 + r) * cos(ph)));
+        double h = -mb * L * lb * (1 + r) * r * sin(r * q + off) * qd[0] *
+                   qd[0];
+        double Jx = -L * sin(q) - 0.4 * (1 + r) * sin(ph);
+        double Jz = -L * cos(q) - 0.4 * (1 + r) * cos(ph);
+        double ax = (-L * cos(q) - 0.4 * (1 + r) * (1 + r) * cos(ph)) *
+                    qd[0] * qd[0];
+        assert_close(e.M[0], M, 1e-13, 1e-15);
+        assert_close(e.g[0], Fg, 1e-13, 1e-13);
+        assert_close(e.h[0], h, 1e-12, 1e-15);
+        assert_close(e.J[0], Jx, 1e-13, 1e-15);
+        assert_close(e.J[2], Jz, 1e-13, 1e-15);
+        assert_close(e.J[4], 1 + r, 1e-15, 0); // wy: both turn about y
+        assert_close(e.jd[0], ax, 1e-12, 1e-15);
+    }
+    fm_topo_free(&t);
+}
+
+// a Panda-like arm with mimic fingers against the same robot with the
+// fingers frozen: the arm's block of M, its gravity and h agree at the
+// frozen opening; the finger DOF moves both fingers (M = m_l + m_r)
+static void test_mimic_vs_frozen(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    fm_topo tm, tf;
+    import_opts_ok(f, "gripper.urdf", &o, NULL, &tm);
+    assert_int_equal(fm_topo_ndof(&tm), 3);
+    fm_urdf_freeze fz = {"finger_joint1", 0.02};
+    o.freeze = &fz;
+    o.nfreeze = 1;
+    notes n;
+    import_opts_ok(f, "gripper.urdf", &o, &n, &tf);
+    assert_int_equal(fm_topo_ndof(&tf), 2);
+    assert_has(n.text, "note: joint 'finger_joint1' frozen at 0.02 "
+                       "(--freeze)");
+    assert_has(n.text, "note: joint 'finger_joint2' mimics frozen "
+                       "'finger_joint1': frozen at 0.02");
+    assert_true(yaml_has(f, "# frozen: joint 'finger_joint2' at 0.02"));
+    uint64_t s = 11;
+    for (int k = 0; k < 5; k++) {
+        double q[3], qd[3] = {0, 0, 0};
+        for (int i = 0; i < 2; i++) {
+            q[i] = fm_test_rand(&s, -1.7, 1.7);
+            qd[i] = fm_test_rand(&s, -2, 2);
+        }
+        q[2] = 0.02;
+        eval em, ef;
+        eval_at(&tm, q, qd, &em);
+        eval_at(&tf, q, qd, &ef);
+        for (int i = 0; i < 2; i++) {
+            for (int j = 0; j < 2; j++)
+                assert_close(em.M[3 * i + j], ef.M[2 * i + j], 1e-12, 1e-14);
+            assert_close(em.g[i], ef.g[i], 1e-12, 1e-12);
+            assert_close(em.h[i], ef.h[i], 1e-12, 1e-14);
+        }
+        for (int i = 0; i < 6; i++)
+            for (int j = 0; j < 2; j++)
+                assert_close(em.J[3 * i + j], ef.J[2 * i + j], 1e-12, 1e-14);
+        assert_close(em.M[8], 0.2, 1e-14, 0);
+    }
+    fm_topo_free(&tm);
+    fm_topo_free(&tf);
+}
+
+// --freeze welds a joint where its value puts it: any joint, a floating
+// one at its origin; unknown joints and values are errors
+static void test_freeze(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    fm_topo t;
+    fm_urdf_freeze fz[2] = {{"rail", 0}, {"elbow", M_PI / 2}};
+    o.freeze = fz;
+    o.nfreeze = 2;
+    import_opts_ok(f, "bad_floating.urdf", &o, NULL, &t);
+    assert_int_equal(fm_topo_ndof(&t), 1);
+    int e = body_index(&t, "n_2nd_arm");
+    assert_int_equal(t.body[e].joint, FM_JOINT_FIXED);
+    // the elbow turns about y: rpy = (0, pi/2, 0)
+    assert_close(t.body[e].origin_rpy[1], M_PI / 2, 1e-15, 0);
+    assert_true(t.body[e].origin_rpy[0] == 0 && t.body[e].origin_rpy[2] == 0);
+    assert_true(yaml_has(f, "# revolute joint frozen at 1.5708"));
+    fm_topo_free(&t);
+
+    fm_error err = {0};
+    fz[0].joint = "nope";
+    assert_int_equal(import_with(f, "tree.urdf", &o, NULL, &err), FM_BADINPUT);
+    assert_has(err.msg, "--freeze nope: no joint 'nope' in the file");
+    memset(&err, 0, sizeof err);
+    fz[0].joint = "rail";
+    fz[0].value = 1;
+    assert_int_equal(import_with(f, "bad_floating.urdf", &o, NULL, &err), FM_BADINPUT);
+    assert_has(err.msg, "bad_floating.urdf:27:1: --freeze rail: a floating "
+                        "joint freezes at its origin (no value)");
+    memset(&err, 0, sizeof err);
+    fz[0].joint = "flange";
+    assert_int_equal(import_with(f, "tree.urdf", &o, NULL, &err), FM_BADINPUT);
+    assert_has(err.msg, "--freeze flange: joint 'flange' is fixed already");
+    // a DOF that moves nothing imports once frozen
+    fm_urdf_freeze jaw = {"jaw_joint", 0.01};
+    o.freeze = &jaw;
+    o.nfreeze = 1;
+    import_opts_ok(f, "massless_jaw.urdf", &o, NULL, &t);
+    assert_int_equal(fm_topo_ndof(&t), 1);
+    assert_close(t.body[1].origin_xyz[1], 0.01, 1e-15, 0);
+    fm_topo_free(&t);
+}
+
+// <limit> and <dynamics> through the model: the topology, the parameters,
+// the generated header and fm_model
+static void test_limits_dynamics(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    notes n;
+    fm_topo t;
+    import_opts_ok(f, "limits.urdf", &o, &n, &t);
+    assert_has(n.text, "limits.urdf:21:1: warning: joint 'j3': <limit "
+                       "lower=0 upper=0> is no range: no position limit "
+                       "imported");
+    assert_has(n.text, "limits.urdf:21:1: warning: joint 'j3': negative "
+                       "velocity limit -1: not imported");
+    const fm_body *b = t.body;
+    // continuous: no position limit; j2 effort 0 is none; j3 effort only
+    assert_int_equal(b[0].limits, FM_LIMIT_VEL | FM_LIMIT_EFFORT);
+    assert_true(b[0].qd_max == 2.175 && b[0].tau_max == 87);
+    assert_int_equal(b[1].limits, FM_LIMIT_POS | FM_LIMIT_VEL);
+    assert_true(b[1].q_lo == -1.7628 && b[1].q_hi == 1.7628);
+    assert_int_equal(b[2].limits, FM_LIMIT_EFFORT);
+    assert_int_equal(b[3].limits, FM_LIMIT_POS | FM_LIMIT_VEL |
+                                      FM_LIMIT_EFFORT);
+    assert_true(b[3].q_lo == 0 && b[3].q_hi == 0.04);
+    // damping and friction: parameters of their own kinds, in DOF order
+    static const char *const pn[] = {"damping_l1", "friction_l1",
+                                     "damping_l2", "friction_l4"};
+    static const double pv[] = {0.5, 1.25, 0.1, 3};
+    assert_int_equal(t.nparam, 4);
+    for (int i = 0; i < 4; i++) {
+        assert_string_equal(t.param[i].name, pn[i]);
+        assert_true(t.param[i].value == pv[i]);
+        assert_int_equal(t.param[i].kind, i == 1 || i == 3
+                                              ? FM_PARAM_FRICTION
+                                              : FM_PARAM_JOINT_DAMPING);
+    }
+
+    // the header: a table and the arrays
+    fm_code c;
+    fm_error err = {0};
+    assert_int_equal(fm_generate(&t, 0, NULL, &c, &err), 0);
+    assert_has(c.h_src, " * joint limits (rad or m, rad/s or m/s, N.m or N;");
+    assert_has(c.h_src, "q[1]   l2                    -1.7628       "
+                        "1.7628        2.175            -");
+    assert_has(c.h_src, "extern const double limits_q_lo[], limits_q_hi[], "
+                        "limits_qd_max[], limits_tau_max[];");
+    assert_has(c.c_src, "const double limits_q_lo[4] = {-DBL_MAX, -1.7628, "
+                        "-DBL_MAX, 0};");
+    assert_has(c.c_src, "const double limits_tau_max[4] = {87, DBL_MAX, 12, "
+                        "20};");
+    assert_has(c.h_src, "damping_l1       = 0.5 (joint damping, not in the "
+                        "kernels)");
+    fm_code_free(&c);
+
+    // fm_model: infinite where there is none
+    fm_load_opts lo = {0};
+    lo.backend = FM_BACKEND_TCC;
+    fm_model *m = fm_model_build(&t, &lo, NULL, &err);
+    if (!m) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
+    assert_true(m->q_lo[0] == -INFINITY && m->q_hi[0] == INFINITY);
+    assert_true(m->qd_max[0] == 2.175 && m->tau_max[0] == 87);
+    assert_true(m->q_lo[1] == -1.7628 && m->tau_max[1] == INFINITY);
+    assert_true(m->qd_max[2] == INFINITY && m->tau_max[2] == 12);
+    assert_true(m->q_hi[3] == 0.04);
+    fm_model_free(m);
+    fm_topo_free(&t);
+}
+
+// a failing check keeps the previous output; the check sees the whole file
+static int refuse(void *ctx, const char *yaml, fm_error *err)
+{
+    int *seen = ctx;
+    fm_topo t;
+    *seen = fm_topo_read_yaml(yaml, &t, err) == 0;
+    if (*seen)
+        fm_topo_free(&t);
+    fm_error_set(err, FM_BADINPUT, "refused by the check");
+    return -1;
+}
+
+static void test_check_keeps_output(void **state)
+{
+    fx *f = *state;
+    FILE *o = fopen(f->out, "w");
+    fputs("previous\n", o);
+    fclose(o);
+    int seen = 0;
+    fm_urdf_opts opts = {0};
+    opts.check = refuse;
+    opts.check_ctx = &seen;
+    fm_error err = {0};
+    assert_int_equal(import_with(f, "tree.urdf", &opts, NULL, &err), FM_BADINPUT);
+    assert_true(seen);
+    assert_string_equal(err.msg, "refused by the check");
+    char buf[64] = "";
+    o = fopen(f->out, "r");
+    assert_non_null(fgets(buf, sizeof buf, o));
+    fclose(o);
+    assert_string_equal(buf, "previous\n");
+}
+
+// a .xacro file is named as such before anything is read
+static void test_xacro_file(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    fm_error err = {0};
+    assert_int_equal(import_with(f, "robot.urdf.xacro", &o, NULL, &err), FM_BADINPUT);
+    assert_int_equal(err.code, FM_BADINPUT);
+    assert_has(err.msg, "robot.urdf.xacro: a .xacro file is xacro, not URDF: "
+                        "expand it first: xacro ROBOT.urdf.xacro > "
+                        "ROBOT.urdf (xacro is part of ROS; without ROS: pip "
+                        "install xacro)");
+}
+
+// the rigid model freezes a spring at zero and its mimic at its offset
+static void test_mimic_rigid(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    char ov[1024];
+    snprintf(ov, sizeof ov, "%s", data("gear_overlay.yaml"));
+    o.overlay_path = ov;
+    fm_topo t, r;
+    import_opts_ok(f, "gear.urdf", &o, NULL, &t);
+    assert_int_equal(fm_topo_ndof(&t), 1);
+    assert_false(t.body[0].actuated);
+    fm_error err = {0};
+    assert_int_equal(fm_topo_rigid(&t, &r, &err), 0);
+    assert_int_equal(fm_topo_ndof(&r), 0);
+    assert_int_equal(r.body[1].joint, FM_JOINT_FIXED);
+    assert_false(r.body[1].mimic);
+    assert_close(r.body[1].origin_rpy[1], 0.3, 1e-15, 0); // about y
+    fm_topo_free(&r);
+    fm_topo_free(&t);
 }
 
 int main(void)
@@ -373,6 +860,20 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_atomic_output, setup, teardown),
         cmocka_unit_test_setup_teardown(test_mutations_never_crash, setup,
                                         teardown),
+        cmocka_unit_test_setup_teardown(test_names, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_no_name, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_inertia_policies, setup,
+                                        teardown),
+        cmocka_unit_test_setup_teardown(test_mimic_gear, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_mimic_vs_frozen, setup,
+                                        teardown),
+        cmocka_unit_test_setup_teardown(test_freeze, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_limits_dynamics, setup,
+                                        teardown),
+        cmocka_unit_test_setup_teardown(test_check_keeps_output, setup,
+                                        teardown),
+        cmocka_unit_test_setup_teardown(test_xacro_file, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_mimic_rigid, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -69,7 +69,7 @@ static void expect_msg(fx *f, const char *where, const char *what)
 static void expect_load_error(fx *f, const char *text, const char *where,
                               const char *what)
 {
-    assert_int_equal(load(f, text), -1);
+    assert_int_equal(load(f, text), FM_BADINPUT);
     expect_msg(f, where, what);
     assert_null(fm_ydoc_root(&f->doc));
 }
@@ -97,7 +97,7 @@ static void test_missing_file(void **state)
     fx *f = *state;
     fm_ydoc d;
     fm_error err = {0};
-    assert_int_equal(fm_ydoc_load(&d, "/nonexistent/x.yaml", &err), -1);
+    assert_int_equal(fm_ydoc_load(&d, "/nonexistent/x.yaml", &err), FM_BADINPUT);
     assert_int_equal(err.code, FM_BADINPUT);
     assert_non_null(strstr(err.msg, "/nonexistent/x.yaml: cannot open"));
     fm_ydoc_free(&d); // safe after a failed load
@@ -206,7 +206,7 @@ static void test_map_check_and_need(void **state)
     assert_int_equal(load(f, "body:\n  name: b1\n  mas: 3\n"), 0);
     yaml_node_t *b = fm_ymap_get(&f->doc, fm_ydoc_root(&f->doc), "body");
     static const char *const keys[] = {"name", "mass", NULL};
-    assert_int_equal(fm_ymap_check(&f->doc, b, keys, &f->err), -1);
+    assert_int_equal(fm_ymap_check(&f->doc, b, keys, &f->err), FM_BADINPUT);
     expect_msg(f, "3:3", "unknown key 'mas' (expected one of: name, mass)");
 
     memset(&f->err, 0, sizeof f->err);
@@ -220,7 +220,7 @@ static void test_map_check_and_need(void **state)
     expect_msg(f, "2:9", "expected a mapping with 'x', got a scalar");
 
     memset(&f->err, 0, sizeof f->err);
-    assert_int_equal(fm_ymap_check(&f->doc, name, keys, &f->err), -1);
+    assert_int_equal(fm_ymap_check(&f->doc, name, keys, &f->err), FM_BADINPUT);
     expect_msg(f, "2:9", "expected a mapping, got a scalar");
 }
 
@@ -285,7 +285,7 @@ static void test_numbers_bad(void **state)
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         double v = 42;
-        assert_int_equal(num(f, bad[i].s, &v), -1);
+        assert_int_equal(num(f, bad[i].s, &v), FM_BADINPUT);
         char what[160];
         snprintf(what, sizeof what, "bad number '%.60s", bad[i].s);
         expect_msg(f, "1:4", what);
@@ -302,17 +302,17 @@ static void test_numbers_wrong_type(void **state)
 {
     fx *f = *state;
     double v;
-    assert_int_equal(num(f, "'3'", &v), -1);
+    assert_int_equal(num(f, "'3'", &v), FM_BADINPUT);
     expect_msg(f, "1:4", "expected a number, got the quoted string '3'");
-    assert_int_equal(num(f, "\"3\"", &v), -1);
+    assert_int_equal(num(f, "\"3\"", &v), FM_BADINPUT);
     expect_msg(f, "1:4", "quoted string");
-    assert_int_equal(num(f, "[3]", &v), -1);
+    assert_int_equal(num(f, "[3]", &v), FM_BADINPUT);
     expect_msg(f, "1:4", "expected a number, got a list");
-    assert_int_equal(num(f, "{a: 3}", &v), -1);
+    assert_int_equal(num(f, "{a: 3}", &v), FM_BADINPUT);
     expect_msg(f, "1:4", "expected a number, got a mapping");
-    assert_int_equal(num(f, "", &v), -1);
+    assert_int_equal(num(f, "", &v), FM_BADINPUT);
     expect_msg(f, "1:3", "expected a number, got an empty value");
-    assert_int_equal(num(f, "~", &v), -1);
+    assert_int_equal(num(f, "~", &v), FM_BADINPUT);
     expect_msg(f, "1:4", "bad number '~'");
 }
 
@@ -326,7 +326,7 @@ static void test_num_range(void **state)
                                    5, &v, &f->err), 0);
     assert_true(v == 5);
     assert_int_equal(fm_ynum_range(&f->doc, fm_ymap_get(&f->doc, r, "b"), 0,
-                                   5, &v, &f->err), -1);
+                                   5, &v, &f->err), FM_BADINPUT);
     expect_msg(f, "2:4", "out of range [0, 5]");
 }
 
@@ -353,7 +353,7 @@ static void test_int(void **state)
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         memset(&f->err, 0, sizeof f->err);
         assert_int_equal(fm_yint(&f->doc, fm_ymap_get(&f->doc, r, bad[i].key),
-                                 0, 10, &v, &f->err), -1);
+                                 0, 10, &v, &f->err), FM_BADINPUT);
         expect_msg(f, bad[i].where, bad[i].what);
     }
 }
@@ -369,15 +369,15 @@ static void test_vec(void **state)
                              &f->err), 0);
     assert_true(v[0] == 1 && v[1] == -M_PI && v[2] == 3);
     assert_int_equal(fm_yvec(&f->doc, fm_ymap_get(&f->doc, r, "b"), v, 3,
-                             &f->err), -1);
+                             &f->err), FM_BADINPUT);
     expect_msg(f, "2:4", "expected a list of 3 numbers, got 2");
     memset(&f->err, 0, sizeof f->err);
     assert_int_equal(fm_yvec(&f->doc, fm_ymap_get(&f->doc, r, "c"), v, 3,
-                             &f->err), -1);
+                             &f->err), FM_BADINPUT);
     expect_msg(f, "3:4", "expected a list of 3 numbers, got a scalar");
     memset(&f->err, 0, sizeof f->err);
     assert_int_equal(fm_yvec(&f->doc, fm_ymap_get(&f->doc, r, "d"), v, 3,
-                             &f->err), -1);
+                             &f->err), FM_BADINPUT);
     expect_msg(f, "4:8", "bad number 'x'");
 }
 
@@ -396,11 +396,11 @@ static void test_bool(void **state)
                               &f->err), 0);
     assert_int_equal(v, 0);
     assert_int_equal(fm_ybool(&f->doc, fm_ymap_get(&f->doc, r, "c"), &v,
-                              &f->err), -1);
+                              &f->err), FM_BADINPUT);
     expect_msg(f, "3:4", "expected true or false, got 'yes'");
     memset(&f->err, 0, sizeof f->err);
     assert_int_equal(fm_ybool(&f->doc, fm_ymap_get(&f->doc, r, "d"), &v,
-                              &f->err), -1);
+                              &f->err), FM_BADINPUT);
     expect_msg(f, "4:4", "quoted string");
 }
 
@@ -413,14 +413,14 @@ static void test_str_ident_enum(void **state)
     yaml_node_t *r = fm_ydoc_root(&f->doc);
     char buf[8];
     assert_int_equal(fm_ystr(&f->doc, fm_ymap_get(&f->doc, r, "a"), buf,
-                             sizeof buf, &f->err), -1);
+                             sizeof buf, &f->err), FM_BADINPUT);
     expect_msg(f, "1:4", "string 'hello world' is too long (at most 7");
     memset(&f->err, 0, sizeof f->err);
     assert_int_equal(fm_ystr(&f->doc, fm_ymap_get(&f->doc, r, "b"), buf,
                              sizeof buf, &f->err), 0);
     assert_string_equal(buf, "x");
     assert_int_equal(fm_ystr(&f->doc, fm_ymap_get(&f->doc, r, "g"), buf,
-                             sizeof buf, &f->err), -1);
+                             sizeof buf, &f->err), FM_BADINPUT);
     expect_msg(f, "7:4", "expected a string, got a list");
 
     static const struct { const char *key, *where; } badid[] = {
@@ -431,7 +431,7 @@ static void test_str_ident_enum(void **state)
         memset(&f->err, 0, sizeof f->err);
         assert_int_equal(fm_yident(&f->doc, fm_ymap_get(&f->doc, r,
                                                         badid[i].key),
-                                   id, sizeof id, &f->err), -1);
+                                   id, sizeof id, &f->err), FM_BADINPUT);
         expect_msg(f, badid[i].where, "invalid name");
     }
     memset(&f->err, 0, sizeof f->err);
@@ -443,7 +443,7 @@ static void test_str_ident_enum(void **state)
                                         NULL};
     int k = -1;
     assert_int_equal(fm_yenum(&f->doc, fm_ymap_get(&f->doc, r, "h"), kinds,
-                              &k, &f->err), -1);
+                              &k, &f->err), FM_BADINPUT);
     expect_msg(f, "8:4", "unknown value 'rotary' (expected one of: revolute,"
                " prismatic, fixed)");
     assert_int_equal(load(f, "t: fixed\n"), 0);
@@ -497,7 +497,7 @@ static void test_path_rel(void **state)
     assert_string_equal(buf, "/x/../m.yaml");
     assert_int_equal(fm_ypath_rel(&d, "a-very-long-name-that-does-not-fit-"
                                   "in-sixty-four-characters.yaml", buf,
-                                  sizeof buf), -1);
+                                  sizeof buf), FM_BADINPUT);
 }
 
 int main(void)

@@ -17,6 +17,7 @@ int cmd_bench(int argc, char **argv);
 int cmd_import_urdf(int argc, char **argv);
 int cmd_mill(int argc, char **argv);
 int cmd_simulate(int argc, char **argv);
+int cmd_compensate(int argc, char **argv);
 
 /*---- helpers shared by the subcommands (cli_util.c) ----*/
 
@@ -30,6 +31,13 @@ int cli_wants_help(int argc, char **argv);
 /* "1.5,-2,3e-3" -> values; strict; returns count or -1 (more than max,
  * or a malformed number) */
 int cli_parse_list(const char *s, double *out, int max);
+/* a file the user named: path itself if it exists or holds a '/', else
+ * the shipped file of that name (or that name + ".yaml") of the installed
+ * flexmill, PREFIX/share/flexmill/KIND/ beside PREFIX/bin/flexmill, when
+ * there is one (into buf); else path, so that errors name what was typed.
+ * kind: "models" or "jobs". */
+const char *cli_shipped(const char *path, const char *kind, char *buf,
+                        size_t size);
 
 /* what the library's progress reports become on stderr (fm_progress_fn):
  * "STAGE: step i/n (p%)" on one line rewritten in place for step counts,

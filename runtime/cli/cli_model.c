@@ -45,6 +45,8 @@ int cli_backend(const char *cmd, const char *s, enum fm_backend *b)
 // YAML directly; URDF through the importer and a private temporary
 int cli_read_topo(const char *path, fm_topo *t, fm_error *err)
 {
+    char shipped[1200];
+    path = cli_shipped(path, "models", shipped, sizeof shipped);
     size_t n = strlen(path);
     if (n < 5 || strcmp(path + n - 5, ".urdf"))
         return fm_topo_read_yaml(path, t, err);

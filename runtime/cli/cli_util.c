@@ -5,9 +5,41 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "base/clock.h"
+#include "base/num.h"
 #include "cli/cli.h"
+
+// PREFIX/share/flexmill from PREFIX/bin/flexmill (FM_REL_DATADIR, relative
+// to the executable's directory, comes from cmake/package.cmake)
+const char *cli_shipped(const char *path, const char *kind, char *buf,
+                        size_t size)
+{
+#ifdef FM_REL_DATADIR
+    if (strchr(path, '/') || access(path, F_OK) == 0)
+        return path;
+    char exe[1024];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n <= 0)
+        return path;
+    exe[n] = 0;
+    char *slash = strrchr(exe, '/');
+    if (!slash)
+        return path;
+    *slash = 0;
+    static const char *const ext[2] = {"", ".yaml"};
+    for (int i = 0; i < 2; i++) {
+        int len = snprintf(buf, size, "%s/%s/%s/%s%s", exe, FM_REL_DATADIR,
+                           kind, path, ext[i]);
+        if (len > 0 && (size_t)len < size && access(buf, R_OK) == 0)
+            return buf;
+    }
+#else
+    (void)kind, (void)buf, (void)size;
+#endif
+    return path;
+}
 
 int cli_usage_error(const char *cmd, const char *fmt, ...)
 {
@@ -42,7 +74,7 @@ int cli_parse_list(const char *s, double *out, int max)
     for (;;) {
         char *end;
         errno = 0;
-        double v = strtod(s, &end);
+        double v = fm_strtod(s, &end);
         if (end == s || errno == ERANGE || !isfinite(v) || n >= max)
             return -1;
         out[n++] = v;

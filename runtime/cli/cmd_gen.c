@@ -127,6 +127,8 @@ int cmd_gen(int argc, char **argv)
     fm_error err = {0};
     fm_topo t;
     memset(&t, 0, sizeof t);
+    char shipped[1200];
+    model = cli_shipped(model, "models", shipped, sizeof shipped);
     if (fm_topo_read_yaml(model, &t, &err))
         return cli_report(&err);
     int rc = fm_mkdir_p(dir, &err);

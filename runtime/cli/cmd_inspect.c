@@ -22,7 +22,9 @@ static void help(void)
 "usage: flexmill inspect MODEL.yaml [options]\n"
 "\n"
 "Show what the generator makes of a model: the DOFs (index, name, joint\n"
-"type, actuated or not, flexibility kind, spring and damper parameters),\n"
+"type, actuated or not, flexibility kind, spring and damper parameters,\n"
+"position, velocity and effort limits), the mimic joints and the joint\n"
+"damping and friction parameters,\n"
 "the operation counts of every generated function, the sparsity pattern\n"
 "of M ('#' an entry, '.' a structural zero: an expression that is the\n"
 "constant 0), and optionally the equations of one entry.\n"
@@ -69,25 +71,56 @@ static void param_label(const fm_topo *t, int k, char *buf, size_t size)
         snprintf(buf, size, "%s=%g", t->param[k].name, t->param[k].value);
 }
 
-// one row per DOF, with spring and damper parameters
+// "[lo, hi] v e" of a DOF's limits, "-" for each that is absent
+static void limit_label(const fm_body *y, char *buf, size_t size)
+{
+    char p[64] = "-", v[32] = "-", e[32] = "-";
+    if (y->limits & FM_LIMIT_POS)
+        snprintf(p, sizeof p, "[%g, %g]", y->q_lo, y->q_hi);
+    if (y->limits & FM_LIMIT_VEL)
+        snprintf(v, sizeof v, "%g", y->qd_max);
+    if (y->limits & FM_LIMIT_EFFORT)
+        snprintf(e, sizeof e, "%g", y->tau_max);
+    snprintf(buf, size, "%-22s %-9s %s", p, v, e);
+}
+
+// one row per DOF, with spring and damper parameters and joint limits;
+// then the mimic joints and the joint damping and friction parameters
 static void print_dofs(const fm_topo *t)
 {
-    printf("%-4s %-20s %-9s %-10s %-5s %-26s %s\n", "dof", "name", "joint",
-           "", "flex", "stiffness", "damping");
+    printf("%-4s %-20s %-9s %-10s %-5s %-26s %-26s %-22s %-9s %s\n", "dof",
+           "name", "joint", "", "flex", "stiffness", "damping", "position",
+           "velocity", "effort");
     for (int b = 0; b < t->nbody; b++) {
         int i = fm_topo_dof_of_body(t, b);
         if (i < 0)
             continue;
         const fm_body *y = &t->body[b];
-        char k[96] = "-", d[96] = "-";
+        char k[96] = "-", d[96] = "-", lim[96];
         if (!y->actuated) {
             param_label(t, y->k_param, k, sizeof k);
             param_label(t, y->d_param, d, sizeof d);
         }
-        printf("%-4d %-20s %-9s %-10s %-5s %-26s %s\n", i, y->name,
+        limit_label(y, lim, sizeof lim);
+        printf("%-4d %-20s %-9s %-10s %-5s %-26s %-26s %s\n", i, y->name,
                joint_name(y->joint), y->actuated ? "actuated" : "unactuated",
-               y->actuated ? "-" : flex_name(y->flex), k, d);
+               y->actuated ? "-" : flex_name(y->flex), k, d, lim);
     }
+    for (int b = 0; b < t->nbody; b++) {
+        const fm_body *y = &t->body[b];
+        if (y->mimic && y->joint != FM_JOINT_FIXED)
+            printf("mimic %-20s %-9s = %g q[%d] %+g (follows %s, no DOF)\n",
+                   y->name, joint_name(y->joint), y->mimic_mult,
+                   fm_topo_dof_of_body(t, y->mimic_of), y->mimic_off,
+                   t->body[y->mimic_of].name);
+    }
+    for (int i = 0; i < t->nparam; i++)
+        if (t->param[i].kind == FM_PARAM_JOINT_DAMPING ||
+            t->param[i].kind == FM_PARAM_FRICTION)
+            printf("joint %s %s = %g (p[%d]; the kernels leave it to the "
+                   "simulation)\n", t->param[i].kind == FM_PARAM_FRICTION
+                   ? "friction" : "damping", t->param[i].name,
+                   t->param[i].value, i);
 }
 
 // op counts of every generated function, as emitted
@@ -339,7 +372,7 @@ int cmd_inspect(int argc, char **argv)
     }
     int nact = 0;
     for (int b = 0; b < tv->nbody; b++)
-        nact += tv->body[b].joint != FM_JOINT_FIXED && tv->body[b].actuated;
+        nact += fm_body_is_dof(&tv->body[b]) && tv->body[b].actuated;
     printf("model %s (%s): %d DOF, %d actuated, %d parameters, %d bodies "
            "with mass\n\n", tv->name, st.rigid ? "rigid" : "flexible", d.ndof,
            nact, tv->nparam, d.nbody);

@@ -9,12 +9,19 @@
 #include "cli/cli.h"
 #include "job/job.h"
 #include "load/load.h"
+#include "mill/mesh.h"
 #include "millrun/millrun.h"
+
+/* a boundary point has moved when its deviation from the ideal workpiece
+ * exceeds this, m: far below any machining tolerance (1-10 um), far above
+ * the rounding of the comparison (1e-12 m) */
+#define MILL_MOVED_MIN 1e-7
 
 // the --help text
 static void help(void)
 {
-    printf("usage: flexmill mill JOB.yaml -o OUTDIR [--progress]\n\n"
+    printf("usage: flexmill mill JOB.yaml -o OUTDIR [--all-points] "
+           "[--progress]\n\n"
            "Mill the job with an ideally stiff machine: the tool follows "
            "the path\n(plus the job's optional offset) exactly.  Writes, "
            "each atomically:\n"
@@ -23,13 +30,21 @@ static void help(void)
            "                         frame, N), engaged teeth, per time "
            "step\n"
            "  OUTDIR/workpiece.stl   the machined workpiece (binary STL, "
-           "m)\n"
+           "m; flat faces\n"
+           "                         merged)\n"
+           "  OUTDIR/workpiece.vtp   the same surface with the deviation "
+           "from the ideal\n"
+           "                         part as a point field (VTK XML "
+           "PolyData, m; ParaView)\n"
            "  OUTDIR/deviations.csv  machined minus ideal boundary per "
-           "dexel end (eq. 11)\n"
+           "dexel end (eq. 11),\n"
+           "                         the ends moved by more than 0.1 um\n"
            "  OUTDIR/summary.json    volumes, force statistics, surface "
            "errors per face,\n"
            "                         timings\n\n"
            "  -o, --out DIR   output directory (created if missing)\n"
+           "  --all-points    deviations.csv lists every dexel end, moved "
+           "or not\n"
            "  --progress      report progress on stderr\n\n"
            "The job format is described in docs/job-format.md.\n"
            "exit codes: 0 success, 1 failure, 2 bad usage or input\n");
@@ -70,8 +85,15 @@ static void json_face(fm_json *js, const char *key, const fm_face_err *f)
 }
 
 // summary.json
+// what the geometry outputs hold and cost
+typedef struct out_stats {
+    long stl_triangles, vtp_points, csv_rows, quads, quads_merged;
+    int all_points;
+    double secs_mesh, secs_stl, secs_vtp, secs_csv, secs_total;
+} out_stats;
+
 static void write_summary(FILE *f, const fm_job *j, const fm_run *r,
-                          const fm_stock_diff *d, double secs_out)
+                          const fm_stock_diff *d, const out_stats *o)
 {
     static const char *const faces[6] = {"-x", "+x", "-y", "+y", "-z", "+z"};
     fm_json js;
@@ -109,7 +131,22 @@ static void write_summary(FILE *f, const fm_job *j, const fm_run *r,
     fm_json_obj(&js, "seconds");
     fm_json_num(&js, "ideal", r->secs_ideal);
     fm_json_num(&js, "mill", r->secs_mill);
-    fm_json_num(&js, "outputs", secs_out);
+    fm_json_num(&js, "outputs", o->secs_total);
+    fm_json_obj(&js, "output_parts");
+    fm_json_num(&js, "mesh", o->secs_mesh);
+    fm_json_num(&js, "stl", o->secs_stl);
+    fm_json_num(&js, "vtp", o->secs_vtp);
+    fm_json_num(&js, "compare_csv", o->secs_csv);
+    fm_json_end_obj(&js);
+    fm_json_end_obj(&js);
+    fm_json_obj(&js, "outputs");
+    fm_json_int(&js, "stl_triangles", o->stl_triangles);
+    fm_json_int(&js, "lattice_quads", o->quads);
+    fm_json_int(&js, "lattice_quads_merged", o->quads_merged);
+    fm_json_int(&js, "vtp_points", o->vtp_points);
+    fm_json_num(&js, "moved_threshold", MILL_MOVED_MIN);
+    fm_json_bool(&js, "csv_all_points", o->all_points);
+    fm_json_int(&js, "csv_rows", o->csv_rows);
     fm_json_end_obj(&js);
     fm_json_end_obj(&js);
     fm_json_done(&js);
@@ -131,7 +168,7 @@ static FILE *open_out(fm_out *o, const char *dir, const char *name,
 int cmd_mill(int argc, char **argv)
 {
     const char *job_path = NULL, *outdir = NULL;
-    int progress = 0;
+    int progress = 0, all_points = 0;
     if (cli_wants_help(argc, argv)) {
         help();
         return FM_OK;
@@ -144,6 +181,8 @@ int cmd_mill(int argc, char **argv)
             outdir = argv[i];
         } else if (!strcmp(argv[i], "--progress")) {
             progress = 1;
+        } else if (!strcmp(argv[i], "--all-points")) {
+            all_points = 1;
         } else if (argv[i][0] == '-') {
             return cli_usage_error("mill", "unknown option '%s'", argv[i]);
         } else if (job_path) {
@@ -157,10 +196,15 @@ int cmd_mill(int argc, char **argv)
 
     fm_error err = {0};
     fm_job job;
+    char shipped[1200];
+    job_path = cli_shipped(job_path, "jobs", shipped, sizeof shipped);
     if (fm_job_load(&job, job_path, NULL, &err))
         return cli_report(&err);
     fm_run run = {0};
-    fm_out of = {0}, os = {0}, od = {0}, oj = {0};
+    fm_out of = {0}, os = {0}, ov = {0}, od = {0}, oj = {0};
+    fm_mesh mesh = {0};
+    out_stats st = {0};
+    st.all_points = all_points;
     FILE *f;
     int rc = -1;
     if (fm_mkdir_p(outdir, &err) ||
@@ -172,20 +216,44 @@ int cmd_mill(int argc, char **argv)
     if (fm_job_run(&job, &run, write_row, f, progress ? &pr : NULL, &err) ||
         fm_out_commit(&of, &err))
         goto done;
-    double t0 = fm_now();
-    if (!(f = open_out(&os, outdir, "workpiece.stl", &err)) ||
-        fm_stock_write_stl(run.stock, f, &err) || fm_out_commit(&os, &err))
+    // the surface once, with its deviation, for the STL and the .vtp
+    double t0 = fm_now(), t1;
+    if (fm_stock_mesh(run.stock, run.ideal, MILL_MOVED_MIN, &mesh, &err))
         goto done;
+    st.stl_triangles = mesh.ntri;
+    st.quads = mesh.quads;
+    st.quads_merged = mesh.quads_merged;
+    st.secs_mesh = (t1 = fm_now()) - t0;
+    char title[80];
+    double lo[3], hi[3], h;
+    fm_stock_bounds(run.stock, lo, hi, &h);
+    snprintf(title, sizeof title, "flexmill workpiece, tri-dexel spacing %g m",
+             h);
+    if (!(f = open_out(&os, outdir, "workpiece.stl", &err)) ||
+        fm_mesh_write_stl(&mesh, f, title, &err) || fm_out_commit(&os, &err))
+        goto done;
+    st.secs_stl = fm_now() - t1;
+    t1 = fm_now();
+    if (!(f = open_out(&ov, outdir, "workpiece.vtp", &err)) ||
+        fm_mesh_write_vtp(&mesh, f, &st.vtp_points, &err) ||
+        fm_out_commit(&ov, &err))
+        goto done;
+    st.secs_vtp = fm_now() - t1;
+    t1 = fm_now();
     fm_stock_diff diff;
     if (!(f = open_out(&od, outdir, "deviations.csv", &err)))
         goto done;
     fprintf(f, "axis,i,j,s_ideal,s_actual,deviation\n");
-    if (fm_stock_compare(run.stock, run.ideal, &diff, f, &err) ||
+    if (fm_stock_compare_csv(run.stock, run.ideal, &diff, f,
+                             all_points ? -1 : MILL_MOVED_MIN, &st.csv_rows,
+                             &err) ||
         fm_out_commit(&od, &err))
         goto done;
+    st.secs_csv = fm_now() - t1;
     if (!(f = open_out(&oj, outdir, "summary.json", &err)))
         goto done;
-    write_summary(f, &job, &run, &diff, fm_now() - t0);
+    st.secs_total = fm_now() - t0;
+    write_summary(f, &job, &run, &diff, &st);
     if (fm_out_commit(&oj, &err))
         goto done;
     if (progress)
@@ -195,7 +263,9 @@ int cmd_mill(int argc, char **argv)
 done:
     fm_out_abort(&of);
     fm_out_abort(&os);
+    fm_out_abort(&ov);
     fm_out_abort(&od);
+    fm_mesh_free(&mesh);
     fm_out_abort(&oj);
     fm_run_free(&run);
     fm_job_free(&job);

@@ -38,6 +38,12 @@ static void help(void)
            "  -o, --out DIR     output directory (created if missing)\n"
            "  --model FILE      robot model instead of the job's "
            "robot.model\n"
+           "  --nodes FILE      send these trajectory nodes (a node file, "
+           "e.g. the\n"
+           "                    nodes.yaml of `flexmill compensate`) instead "
+           "of the\n"
+           "                    job's path; the error is still measured "
+           "against the job's path\n"
            "  --param NAME=V    override a model parameter (repeatable; "
            "after the job's)\n"
            "  --backend B       cc (default: system compiler, cached) or "
@@ -57,7 +63,8 @@ typedef struct rows {
 // timeseries.csv header
 static void csv_header(rows *w)
 {
-    fprintf(w->f, "t,phi,x_t,y_t,z_t,x,y,z,dx,dy,dz,dn,in_matter");
+    fprintf(w->f, "t,phi,x_t,y_t,z_t,x,y,z,dx,dy,dz,dn,in_matter,engaged,"
+            "x_s,y_s,z_s");
     for (int i = 0; i < w->n; i++)
         fprintf(w->f, ",q%d", i);
     for (int i = 0; i < w->na; i++)
@@ -65,16 +72,19 @@ static void csv_header(rows *w)
     fprintf(w->f, ",Fx,Fy,Fz,Mx,My,Mz\n");
 }
 
-static void csv_row(void *ctx, const fm_simrun *r, const fm_sim_out *o,
-                    const double dev[3], double dn, int in)
+// one row: the ideal path (x_t..), the simulated TCP, their difference,
+// the path sent to the robot (x_s..: differs once compensated)
+static void csv_row(void *ctx, const fm_simrun *r, const fm_simrun_step *st)
 {
     (void)r;
     rows *w = ctx;
     FILE *f = w->f;
+    const fm_sim_out *o = st->o;
     fprintf(f, "%.9g,%.9g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.6g,%.6g,"
-            "%.6g,%.6g,%d", o->t, o->phi, o->target.p[0], o->target.p[1],
-            o->target.p[2], o->tcp[0], o->tcp[1], o->tcp[2], dev[0], dev[1],
-            dev[2], dn, in);
+            "%.6g,%.6g,%d,%d,%.12g,%.12g,%.12g", o->t, o->phi, st->ideal[0],
+            st->ideal[1], st->ideal[2], o->tcp[0], o->tcp[1], o->tcp[2],
+            st->dev[0], st->dev[1], st->dev[2], st->dev_n, st->in_matter,
+            o->engaged, o->target.p[0], o->target.p[1], o->target.p[2]);
     for (int i = 0; i < w->n; i++)
         fprintf(f, ",%.10g", o->q[i]);
     for (int i = 0; i < w->na; i++)
@@ -164,8 +174,8 @@ static int plots(const char *dir, fm_error *err)
                  "set output '%s'\nset grid\n"
                  "set xlabel 'y target (mm)'\nset ylabel 'x deviation (um)'\n"
                  "set title 'TCP deviation along x against y'\n"
-                 "plot '%s' every ::1 using ($4*1e3):($9*1e6) with lines "
-                 "lw 1 title 'all steps', '' every ::1 using ($4*1e3):"
+                 "plot '%s' every 4::1 using ($4*1e3):($9*1e6) with lines "
+                 "lw 1 title 'all steps', '' every 4::1 using ($4*1e3):"
                  "($13 > 0 ? $9*1e6 : 1/0) with lines lw 2 title "
                  "'in matter'\n"
                  "set output '%s'\nset xlabel 't (s)'\nset ylabel 'N'\n"
@@ -197,7 +207,7 @@ static int plots(const char *dir, fm_error *err)
 int cmd_simulate(int argc, char **argv)
 {
     const char *job_path = NULL, *outdir = NULL, *model_path = NULL;
-    const char *backend = NULL;
+    const char *backend = NULL, *nodes_path = NULL;
     int progress = 0, noplots = 0, np = 0;
     const char *params[FM_SIM_MAXPARAM];
     if (cli_wants_help(argc, argv)) {
@@ -211,6 +221,8 @@ int cmd_simulate(int argc, char **argv)
             outdir = v;
         else if (cli_opt(argc, argv, &i, "--model", &v))
             model_path = v;
+        else if (cli_opt(argc, argv, &i, "--nodes", &v))
+            nodes_path = v;
         else if (cli_opt(argc, argv, &i, "--backend", &v))
             backend = v;
         else if (cli_opt(argc, argv, &i, "--param", &v)) {
@@ -245,6 +257,7 @@ int cmd_simulate(int argc, char **argv)
     }
     fm_model *m = NULL;
     fm_simrun run = {0};
+    fm_traj nodes = {0};
     fm_out ot = {0}, os = {0}, oj = {0};
     int rc = -1;
     char path[1024];
@@ -252,8 +265,10 @@ int cmd_simulate(int argc, char **argv)
     if (progress)
         fprintf(stderr, "simulate: loading %s (%s)\n", sj.model_file,
                 lo.backend == FM_BACKEND_CC ? "cc" : "tcc");
+    if (nodes_path && fm_traj_load(&nodes, nodes_path, &err))
+        goto done;
     if (!(m = fm_model_load(sj.model_file, &lo, &err)) ||
-        fm_simrun_init(&run, &sj, m, NULL, &err))
+        fm_simrun_init(&run, &sj, m, nodes_path ? &nodes : NULL, &err))
         goto done;
     for (int i = 0; i < np; i++) { // --param NAME=V, after the job's
         char name[FM_NAME_MAX];
@@ -314,6 +329,7 @@ done:
     fm_out_abort(&os);
     fm_out_abort(&oj);
     fm_simrun_free(&run);
+    fm_traj_free(&nodes);
     fm_model_free(m);
     fm_simjob_free(&sj);
     return rc ? cli_report(&err) : FM_OK;

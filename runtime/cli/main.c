@@ -17,6 +17,8 @@ static const struct {
     {"mill", cmd_mill, "mill a job with an ideally stiff machine"},
     {"simulate", cmd_simulate, "simulate a robot milling a job (flexible "
                                "robot, controller, cutting)"},
+    {"compensate", cmd_compensate, "correct a robot job's toolpath by "
+                                   "repeated simulations"},
 };
 #define NCOMMANDS (int)(sizeof commands / sizeof commands[0])
 

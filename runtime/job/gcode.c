@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/num.h"
 #include "job/job.h"
 
 typedef struct gstate {
@@ -42,7 +43,7 @@ static int gerr(const gstate *g, int col, fm_error *err, const char *fmt,
     char msg[256];
     snprintf(msg, sizeof msg, fmt, what);
     fm_error_at(err, g->file, g->line, col, "%s", msg);
-    return -1;
+    return FM_BADINPUT;
 }
 
 // a strict decimal number at s: [+-] digits [. digits] or [+-] . digits
@@ -59,14 +60,14 @@ static int parse_value(const char *s, size_t *len, double *v)
             i++, digits++;
     }
     if (!digits || i > 60)
-        return -1;
+        return FM_BADINPUT;
     char buf[64];
     memcpy(buf, s, i);
     buf[i] = 0;
     errno = 0;
-    *v = strtod(buf, NULL);
+    *v = fm_strtod(buf, NULL);
     if (errno == ERANGE || !isfinite(*v))
-        return -1;
+        return FM_BADINPUT;
     *len = i;
     return 0;
 }
@@ -121,7 +122,7 @@ static int code_of(const gword *w, int *code)
 {
     double r = floor(w->value + 0.5);
     if (fabs(w->value - r) > 1e-9 || r < 0 || r > 1000)
-        return -1;
+        return FM_BADINPUT;
     *code = (int)r;
     return 0;
 }
@@ -211,7 +212,7 @@ static int run_line(gstate *g, const gword *w, int nw, fm_path *p,
     }
     m.speed = m.rapid ? g->ctx->rapid : g->feed;
     if (fm_path_add(p, &m, err))
-        return -1;
+        return fm_error_code(err);
     memcpy(g->pos, m.to, sizeof g->pos);
     return 0;
 }
@@ -223,8 +224,8 @@ int fm_gcode_load(fm_path *p, const char *file, const fm_gcode_ctx *ctx,
     FILE *f = fopen(file, "r");
     if (!f) {
         fm_error_set(err, FM_BADINPUT, "%s: cannot open: %s", file,
-                     strerror(errno));
-        return -1;
+                     FM_STRERROR(errno));
+        return FM_BADINPUT;
     }
     gstate g = {.file = file, .ctx = ctx, .unit = 1e-3, .motion = -1,
                 .feed = ctx->feed_default};
@@ -247,7 +248,7 @@ int fm_gcode_load(fm_path *p, const char *file, const fm_gcode_ctx *ctx,
         gword w[MAX_WORDS];
         int nw;
         if (split_words(&g, buf, w, &nw, err) || run_line(&g, w, nw, p, err)) {
-            rc = -1;
+            rc = fm_error_code(err);
             break;
         }
     }

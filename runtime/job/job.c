@@ -28,12 +28,12 @@ int fm_path_add(fm_path *p, const fm_move *m, fm_error *err)
         if (cap > 10000000) {
             fm_error_set(err, FM_BADINPUT, "tool path longer than 10^7 "
                          "moves");
-            return -1;
+            return FM_BADINPUT;
         }
         fm_move *v = realloc(p->move, sizeof *v * (size_t)cap);
         if (!v) {
             fm_error_set(err, FM_FAIL, "out of memory for the tool path");
-            return -1;
+            return FM_FAIL;
         }
         p->move = v;
         p->cap = cap;
@@ -123,7 +123,7 @@ static int need_num(fm_ydoc *d, yaml_node_t *map, const char *key,
 {
     yaml_node_t *n = fm_ymap_need(d, map, key, err);
     if (!n || fm_ynum_range(d, n, lo, hi, out, err))
-        return -1;
+        return fm_error_code(err);
     *out *= scale;
     return 0;
 }
@@ -137,7 +137,7 @@ static int opt_num(fm_ydoc *d, yaml_node_t *map, const char *key,
     if (!n)
         return 0;
     if (fm_ynum_range(d, n, lo, hi, out, err))
-        return -1;
+        return fm_error_code(err);
     *out *= scale;
     return 0;
 }
@@ -147,7 +147,7 @@ static int read_point(fm_ydoc *d, yaml_node_t *n, double out[3],
                       fm_error *err)
 {
     if (fm_yvec(d, n, out, 3, err))
-        return -1;
+        return fm_error_code(err);
     for (int k = 0; k < 3; k++) {
         if (fabs(out[k]) > 1e6)
             return fm_yerr(d, n, err, "coordinate %g mm is beyond 1 km",
@@ -168,7 +168,7 @@ static int read_tool(fm_ydoc *d, yaml_node_t *n, fm_tool *t, fm_error *err)
         fm_yint(d, v, 1, 64, &teeth, err) ||
         need_num(d, n, "helix", 0, 75, DEG, &t->helix, err) ||
         need_num(d, n, "flute_length", 0.01, 500, MM, &t->flute_len, err))
-        return -1;
+        return fm_error_code(err);
     t->teeth = (int)teeth;
     return 0;
 }
@@ -183,7 +183,7 @@ static int read_spindle(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
         need_num(d, n, "rpm", 1, 200000, 1, &j->rpm, err) ||
         !(v = fm_ymap_need(d, n, "direction", err)) ||
         fm_yenum(d, v, dirs, &which, err))
-        return -1;
+        return fm_error_code(err);
     j->mill.dir = which == 0 ? -1 : 1;
     return 0;
 }
@@ -197,23 +197,23 @@ static int read_stock(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
         read_point(d, v, j->stock_lo, err) ||
         !(v = fm_ymap_need(d, n, "max", err)) ||
         read_point(d, v, j->stock_hi, err))
-        return -1;
+        return fm_error_code(err);
     for (int k = 0; k < 3; k++)
         if (!(j->stock_hi[k] > j->stock_lo[k]))
             return fm_yerr(d, v, err, "stock max must exceed min on every "
                            "axis (axis %c)", "xyz"[k]);
     if (need_num(d, n, "spacing", 0.001, 100, MM, &j->spacing, err))
-        return -1;
+        return fm_error_code(err);
     yaml_node_t *pl = fm_ymap_get(d, n, "placement");
     if (pl) {
         if (fm_ymap_check(d, pl, placement_keys, err))
-            return -1;
+            return fm_error_code(err);
         if ((v = fm_ymap_get(d, pl, "position")) &&
             read_point(d, v, j->placement, err))
-            return -1;
+            return fm_error_code(err);
         if ((v = fm_ymap_get(d, pl, "rpy"))) {
             if (fm_yvec(d, v, j->placement + 3, 3, err))
-                return -1;
+                return fm_error_code(err);
             for (int k = 3; k < 6; k++)
                 j->placement[k] *= DEG;
         }
@@ -235,17 +235,17 @@ static int read_moves(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
             !(v = fm_ymap_need(d, mv, "to", err)) ||
             read_point(d, v, m.to, err) ||
             opt_num(d, mv, "feed", 0.001, 1e6, MM_PER_MIN, &m.speed, err))
-            return -1;
+            return fm_error_code(err);
         if ((v = fm_ymap_get(d, mv, "rapid"))) {
             if (fm_ybool(d, v, &m.rapid, err))
-                return -1;
+                return fm_error_code(err);
             if (m.rapid && fm_ymap_get(d, mv, "feed"))
                 return fm_yerr(d, v, err, "a rapid move has no feed");
             if (m.rapid)
                 m.speed = j->rapid;
         }
         if (fm_path_add(&j->path, &m, err))
-            return -1;
+            return fm_error_code(err);
     }
     return 0;
 }
@@ -257,17 +257,17 @@ static int read_path(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
     if (fm_ymap_check(d, n, path_keys, err) ||
         !(v = fm_ymap_need(d, n, "start", err)) ||
         read_point(d, v, j->path.start, err))
-        return -1;
+        return fm_error_code(err);
     moves = fm_ymap_get(d, n, "moves");
     gcode = fm_ymap_get(d, n, "gcode");
     if (!moves && !gcode)
         return fm_yerr(d, n, err, "the path needs 'moves', 'gcode' or both");
     if (moves && read_moves(d, moves, j, err))
-        return -1;
+        return fm_error_code(err);
     if (gcode) {
         char rel[512];
         if (fm_ystr(d, gcode, rel, sizeof rel, err))
-            return -1;
+            return fm_error_code(err);
         if (fm_ypath_rel(d, rel, j->gcode_file, sizeof j->gcode_file))
             return fm_yerr(d, gcode, err, "path too long");
         fm_gcode_ctx ctx = {
@@ -276,7 +276,7 @@ static int read_path(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
                             j->rpm / 60,
             .rapid = j->rapid};
         if (fm_gcode_load(&j->path, j->gcode_file, &ctx, err))
-            return -1;
+            return fm_error_code(err);
     }
     if (j->path.n == 0)
         return fm_yerr(d, n, err, "the path has no move");
@@ -291,19 +291,19 @@ static int read_sim(fm_ydoc *d, yaml_node_t *n, fm_job *j, fm_error *err)
     if (fm_ymap_check(d, n, sim_keys, err) ||
         opt_num(d, n, "step", 0.01, 90, DEG, &j->step, err) ||
         opt_num(d, n, "slice", 0.001, 10, MM, &j->mill.dz, err))
-        return -1;
+        return fm_error_code(err);
     if ((v = fm_ymap_get(d, n, "bins"))) {
         if (fm_yint(d, v, 8, 100000, &l, err))
-            return -1;
+            return fm_error_code(err);
         j->mill.bins = (int)l;
     }
     if ((v = fm_ymap_get(d, n, "removal_every"))) {
         if (fm_yint(d, v, 1, 100000, &l, err))
-            return -1;
+            return fm_error_code(err);
         j->mill.removal_every = (int)l;
     }
     if ((v = fm_ymap_get(d, n, "offset")) && read_point(d, v, j->offset, err))
-        return -1;
+        return fm_error_code(err);
     return 0;
 }
 
@@ -332,9 +332,9 @@ int fm_job_load(fm_job *j, const char *file, const char *const *extra,
     j->step = 1 * DEG;
     j->rapid = 5000 * MM_PER_MIN;
     if (fm_ydoc_load(&d, file, err))
-        return -1;
+        return fm_error_code(err);
     yaml_node_t *root = fm_ydoc_root(&d), *n;
-    int rc = -1;
+    int rc = FM_BADINPUT;
     if (check_top(&d, root, extra, err))
         goto done;
     if (!(n = fm_ymap_need(&d, root, "tool", err)) ||
@@ -370,12 +370,12 @@ int fm_job_load(fm_job *j, const char *file, const char *const *extra,
                 "slice height exceeds the flute length");
         goto done;
     }
-    rc = 0;
+    rc = FM_OK;
 done:
     fm_ydoc_free(&d);
     if (rc)
         fm_job_free(j);
-    return rc;
+    return rc ? fm_error_code(err) : FM_OK;
 }
 
 // release what the job owns
@@ -406,4 +406,17 @@ void fm_job_cut_ideal(const fm_job *j, fm_stock *ideal)
         fm_stock_cut(ideal, &a, &b);
         a = b;
     }
+}
+
+// the tool's disc against the block's rectangle, its flutes against the
+// block's height
+int fm_job_in_matter(const fm_job *j, const double x[3])
+{
+    const double *lo = j->stock_lo, *hi = j->stock_hi;
+    double r = j->mill.tool.diameter / 2;
+    if (x[2] >= hi[2] || x[2] + j->mill.tool.flute_len <= lo[2])
+        return 0;
+    double dx = fmax(0, fmax(lo[0] - x[0], x[0] - hi[0]));
+    double dy = fmax(0, fmax(lo[1] - x[1], x[1] - hi[1]));
+    return dx * dx + dy * dy < r * r;
 }

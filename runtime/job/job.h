@@ -85,6 +85,10 @@ void fm_job_free(fm_job *j);
  * block): one exact sweep per move, what an ideally stiff machine leaves */
 void fm_job_cut_ideal(const fm_job *j, fm_stock *ideal);
 
+/* 1 if the tool with its tip at x (stock frame, axis +z) overlaps the
+ * block: the ideal engagement, the gamma of the paper's eq. 8 */
+int fm_job_in_matter(const fm_job *j, const double x[3]);
+
 /* the tool pose (FM_TCP_POSE layout) at tip x: axis +z of the stock frame,
  * tooth 0 along +x at spindle angle 0 */
 void fm_job_pose(const double x[3], double pose[12]);

@@ -9,9 +9,11 @@
  *    later loads only dlopen it.
  * fm_model_load (flexmill.h) chains reader, generator and one backend; the
  * pieces are here for the commands and tests that time or vary them.
- * Loading is set-up work, done from one thread: libtcc 0.9.27 keeps global
- * compiler state.  The loaded kernels are reentrant and may be called from
- * any number of threads, each with its own fm_data.
+ * Models may be loaded and freed from several threads at once: libtcc
+ * keeps global compiler state, so its calls are serialised by a mutex
+ * (load_tcc.c); the system compiler runs as a child process.  The loaded
+ * kernels are reentrant and may be called from any number of threads,
+ * each with its own fm_data.
  */
 #ifndef FM_LOAD_H
 #define FM_LOAD_H

@@ -204,7 +204,7 @@ static int build_so(const char *src, const char *c_path, const char *so_path,
     int fd = mkstemp(tmp);
     if (fd < 0) {
         fm_error_set(err, FM_FAIL, "cc: cannot create %s: %s", tmp,
-                     strerror(errno));
+                     FM_STRERROR(errno));
         return FM_FAIL;
     }
     close(fd);
@@ -239,7 +239,7 @@ static int build_so(const char *src, const char *c_path, const char *so_path,
     if (rename(tmp, so_path) < 0) {
         unlink(tmp);
         fm_error_set(err, FM_FAIL, "cc: cannot rename %s: %s", tmp,
-                     strerror(errno));
+                     FM_STRERROR(errno));
         return FM_FAIL;
     }
     fm_progress_report(progress, stage, 1, 1);

@@ -1,12 +1,25 @@
-/* load_tcc.c: compile generated code in memory with libtcc */
+/* load_tcc.c: compile generated code in memory with libtcc.
+ *
+ * libtcc 0.9.27 keeps compiler state in globals (tcc_state, the symbol and
+ * token tables): Debian's build serialises inside, the upstream release
+ * may not.  One mutex therefore covers every libtcc call (new, compile,
+ * relocate, symbol lookup, delete), so models may be loaded and freed from
+ * any number of threads; the compiled kernels run without it.  tcc reads
+ * the floating constants of the source with strtod, so it compiles in the
+ * C locale (the calling thread's only).
+ */
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include <libtcc.h>
 
+#include "base/num.h"
 #include "load/load.h"
+
+static pthread_mutex_t tcc_lock = PTHREAD_MUTEX_INITIALIZER;
 
 //---- diagnostics ----
 
@@ -79,14 +92,15 @@ static int add_math(TCCState *s)
         const void *p = math[i].fn1 ? (const void *)math[i].fn1
                                     : (const void *)math[i].fn2;
         if (tcc_add_symbol(s, math[i].name, p) < 0)
-            return -1;
+            return FM_FAIL;
     }
     return 0;
 }
 
-// one TCCState per compiled file; its memory holds the code
-int fm_compile_tcc(const char *src, const char *prefix, fm_kernel fn[FM_NQUANT],
-                   void **code, fm_error *err)
+// one TCCState per compiled file; its memory holds the code.  Called with
+// tcc_lock held
+static int compile_locked(const char *src, const char *prefix,
+                          fm_kernel fn[FM_NQUANT], void **code, fm_error *err)
 {
     tcc_diag diag = {0};
     *code = NULL;
@@ -127,10 +141,24 @@ int fm_compile_tcc(const char *src, const char *prefix, fm_kernel fn[FM_NQUANT],
     return FM_OK;
 }
 
+// compile under the lock, numbers read in the C locale
+int fm_compile_tcc(const char *src, const char *prefix, fm_kernel fn[FM_NQUANT],
+                   void **code, fm_error *err)
+{
+    pthread_mutex_lock(&tcc_lock);
+    locale_t loc = fm_locale_c();
+    int rc = compile_locked(src, prefix, fn, code, err);
+    fm_locale_restore(loc);
+    pthread_mutex_unlock(&tcc_lock);
+    return rc;
+}
+
 // a function of compiled code by name, or NULL
 fm_kernel fm_tcc_kernel(void *code, const char *name)
 {
+    pthread_mutex_lock(&tcc_lock);
     void *p = tcc_get_symbol(code, name);
+    pthread_mutex_unlock(&tcc_lock);
     fm_kernel fn = NULL;
     if (p)
         memcpy(&fn, &p, sizeof p);
@@ -139,5 +167,7 @@ fm_kernel fm_tcc_kernel(void *code, const char *name)
 
 void fm_tcc_free(void *code)
 {
+    pthread_mutex_lock(&tcc_lock);
     tcc_delete(code);
+    pthread_mutex_unlock(&tcc_lock);
 }

@@ -24,8 +24,8 @@ int fm_tool_check(const fm_tool *t, fm_error *err)
         fm_error_set(err, FM_BADINPUT, "flute length %g m out of (0, 1)",
                      t->flute_len);
     else
-        return 0;
-    return -1;
+        return FM_OK;
+    return FM_BADINPUT;
 }
 
 //---- material ----
@@ -50,9 +50,9 @@ static int read_coef(fm_ydoc *d, yaml_node_t *root, const char *key,
     yaml_node_t *n = fm_ymap_need(d, root, key, err);
     double v;
     if (!n || fm_ynum_range(d, n, -1e5, 1e5, &v, err))
-        return -1;
+        return FM_BADINPUT;
     *out = v * scale;
-    return 0;
+    return FM_OK;
 }
 
 // read and check a material file
@@ -64,9 +64,9 @@ int fm_material_load(fm_material *m, const char *path, fm_error *err)
     fm_ydoc d;
     memset(m, 0, sizeof *m);
     if (fm_ydoc_load(&d, path, err))
-        return -1;
+        return fm_error_code(err);
     yaml_node_t *root = fm_ydoc_root(&d), *n;
-    int rc = -1, which;
+    int rc = FM_BADINPUT, which;
     if (fm_ymap_check(&d, root, material_keys, err))
         goto done;
     if (!(n = fm_ymap_need(&d, root, "name", err)) ||
@@ -93,8 +93,8 @@ int fm_material_load(fm_material *m, const char *path, fm_error *err)
         fm_yenum(&d, n, per, &which, err))
         goto done;
     m->edge_per_ds = which == 1;
-    rc = 0;
+    rc = FM_OK;
 done:
     fm_ydoc_free(&d);
-    return rc;
+    return rc ? fm_error_code(err) : FM_OK;
 }

@@ -51,7 +51,7 @@ void fm_mesh_free(fm_mesh *mesh);
 int fm_mesh_write_stl(const fm_mesh *mesh, FILE *f, const char *title,
                       fm_error *err);
 
-/* VTK XML PolyData, version 1.0, base64 binary (header_type UInt64,
+/* VTK XML PolyData, file version 0.1, base64 binary (header_type UInt64,
  * little-endian): shared corners welded into points, triangles as polys,
  * point field "deviation" (m; 0 everywhere without an ideal).  *npoints
  * (may be NULL) receives the point count. */

@@ -16,6 +16,7 @@
  * rotation, so that it never removes the chip before a tooth takes it.
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -37,33 +38,6 @@ typedef struct pastpose {
     double phi;
 } pastpose;
 
-struct fm_mill {
-    fm_mill_cfg cfg;
-    fm_stock *stock;
-    // derived constants
-    double radius, pitch, kbeta, ke_dz[3], lag;
-    double cos_dk, sin_dk;   /* rotation of the edge from one slice to the next */
-    int ns, bins;
-    double slo[3], shi[3];   /* stock bounds */
-    // chip memory over (slice, angle) and the directions of the angles
-    chipcell *mem;           /* ns * bins */
-    double (*ub)[3];         /* bins: unit direction of each memory angle */
-    double xref[3], yref[3];
-    int have_ref;
-    // previous step
-    int have_prev;
-    double prev_tip[3], prev_axis[3], prev_phi, prev_delta;
-    // poses not yet removed from the stock (ring)
-    pastpose *ring;
-    int ring_cap, ring_head, ring_len;
-    fm_cyl last_cut;
-    int have_cut;
-    long steps, cuts, slices;
-    // scratch of one tooth: per active slice its chip and what refining
-    // it needs (ns each)
-    struct slicechip *sc;
-};
-
 // one slice of one tooth in the current step
 typedef struct slicechip {
     double h;     /* chip, m (0: not cutting) */
@@ -71,6 +45,76 @@ typedef struct slicechip {
     double d[3];  /* c_now - c_prev: the relative motion since the last sweep */
     int mem;      /* d is valid (the angle was swept before) */
 } slicechip;
+
+// the buffers a state owns, in the order of owned[] below
+enum { BUF_MEM, BUF_UB, BUF_RING, BUF_SC, NBUF };
+
+struct fm_mill {
+    // every buffer the state owns: owned[] sizes, copies and frees them
+    // all, and a static assertion fails when one is added here only
+    union {
+        struct {
+            chipcell *mem;    /* ns * bins: chip memory over (slice, angle) */
+            double (*ub)[3];  /* bins: unit direction of each memory angle */
+            pastpose *ring;   /* ring_cap: poses not yet removed (ring)     */
+            struct slicechip *sc; /* ns: scratch of one tooth, per slice   */
+        };
+        void *buf[NBUF];
+    };
+    fm_mill_cfg cfg;
+    fm_stock *stock;          /* borrowed */
+    // derived constants
+    double radius, pitch, kbeta, ke_dz[3], lag;
+    double cos_dk, sin_dk;   /* rotation of the edge from one slice to the next */
+    int ns, bins;
+    double slo[3], shi[3];   /* stock bounds */
+    // the reference frame of the memory angles
+    double xref[3], yref[3];
+    int have_ref;
+    // previous step
+    int have_prev;
+    double prev_tip[3], prev_axis[3], prev_phi, prev_delta;
+    // the removal ring's state
+    int ring_cap, ring_head, ring_len;
+    fm_cyl last_cut;
+    int have_cut;
+    long steps, cuts, slices;
+};
+
+// the owned buffers: element size, count, and whether a checkpoint copies
+// the contents (the scratch is rewritten before it is read)
+static const struct {
+    size_t elem;
+    int copy;
+} owned[NBUF] = {
+    [BUF_MEM] = {sizeof(chipcell), 1},
+    [BUF_UB] = {sizeof(double[3]), 1},
+    [BUF_RING] = {sizeof(pastpose), 1},
+    [BUF_SC] = {sizeof(slicechip), 0},
+};
+_Static_assert(offsetof(struct fm_mill, cfg) == sizeof(void *) * NBUF,
+               "a pointer in fm_mill's owned buffers is missing in owned[]");
+
+// elements of owned buffer i
+static size_t owned_count(const fm_mill *m, int i)
+{
+    switch (i) {
+    case BUF_MEM: return (size_t)m->ns * (size_t)m->bins;
+    case BUF_UB: return (size_t)m->bins;
+    case BUF_RING: return (size_t)m->ring_cap;
+    default: return (size_t)m->ns;
+    }
+}
+
+// allocate every owned buffer at the sizes m says; FM_FAIL if one fails
+// (the others are then still freed by fm_mill_free)
+static int owned_alloc(fm_mill *m)
+{
+    for (int i = 0; i < NBUF; i++)
+        if (!(m->buf[i] = malloc(owned[i].elem * owned_count(m, i) + 1)))
+            return FM_FAIL;
+    return FM_OK;
+}
 
 /* slices at the limit of the engaged length are evaluated again at this
  * many heights: the limit then moves in steps of dz / FM_MILL_SUB, which
@@ -112,7 +156,7 @@ void fm_mill_cfg_defaults(fm_mill_cfg *c)
 static int check_cfg(const fm_mill_cfg *c, fm_error *err)
 {
     if (fm_tool_check(&c->tool, err))
-        return -1;
+        return FM_BADINPUT;
     if (c->dir != -1 && c->dir != 1)
         fm_error_set(err, FM_BADINPUT, "spindle direction must be -1 (M3) "
                      "or +1 (M4)");
@@ -126,8 +170,8 @@ static int check_cfg(const fm_mill_cfg *c, fm_error *err)
         fm_error_set(err, FM_BADINPUT, "removal interval %d steps out of "
                      "[1, 100000]", c->removal_every);
     else
-        return 0;
-    return -1;
+        return FM_OK;
+    return FM_BADINPUT;
 }
 
 // an empty chip memory and ring for a run on stock
@@ -159,12 +203,8 @@ fm_mill *fm_mill_new(const fm_mill_cfg *cfg, fm_stock *stock, fm_error *err)
     m->sin_dk = sin(dk);
     double sp;
     fm_stock_bounds(stock, m->slo, m->shi, &sp);
-    m->mem = malloc(sizeof *m->mem * (size_t)m->ns * (size_t)m->bins);
-    m->ub = malloc(sizeof *m->ub * (size_t)m->bins);
     m->ring_cap = 1024;
-    m->ring = malloc(sizeof *m->ring * (size_t)m->ring_cap);
-    m->sc = malloc(sizeof *m->sc * (size_t)m->ns);
-    if (!m->mem || !m->ub || !m->ring || !m->sc)
+    if (owned_alloc(m))
         goto nomem;
     for (size_t i = 0; i < (size_t)m->ns * (size_t)m->bins; i++) {
         memset(&m->mem[i], 0, sizeof m->mem[i]);
@@ -177,53 +217,40 @@ nomem:
     return NULL;
 }
 
-// a deep copy of src bound to another stock
+// a deep copy of src bound to another stock: the scalars, then every
+// owned buffer at src's size
 fm_mill *fm_mill_copy(const fm_mill *src, fm_stock *stock, fm_error *err)
 {
-    fm_mill *m = fm_mill_new(&src->cfg, stock, err);
-    if (!m)
+    if (!stock) {
+        fm_error_set(err, FM_FAIL, "milling without a stock");
         return NULL;
-    // the ring may have grown: match its capacity before copying it
-    if (m->ring_cap < src->ring_cap) {
-        pastpose *r = realloc(m->ring, sizeof *r * (size_t)src->ring_cap);
-        if (!r) {
-            fm_mill_free(m);
-            fm_error_set(err, FM_FAIL, "out of memory copying the milling "
-                         "state");
-            return NULL;
-        }
-        m->ring = r;
     }
-    chipcell *mem = m->mem;
-    double(*ub)[3] = m->ub;
-    pastpose *ring = m->ring;
-    slicechip *sc = m->sc;
-    int cap = m->ring_cap > src->ring_cap ? m->ring_cap : src->ring_cap;
+    fm_mill *m = malloc(sizeof *m);
+    if (!m)
+        goto nomem;
     *m = *src;
     m->stock = stock;
-    m->mem = mem;
-    m->ub = ub;
-    m->ring = ring;
-    m->sc = sc;
-    m->ring_cap = cap;
-    memcpy(m->mem, src->mem, sizeof *mem * (size_t)src->ns * (size_t)src->bins);
-    memcpy(m->ub, src->ub, sizeof *ub * (size_t)src->bins);
-    // unwrap the ring into the copy
-    for (int i = 0; i < src->ring_len; i++)
-        m->ring[i] = src->ring[(src->ring_head + i) % src->ring_cap];
-    m->ring_head = 0;
+    for (int i = 0; i < NBUF; i++)
+        m->buf[i] = NULL;
+    if (owned_alloc(m))
+        goto nomem;
+    for (int i = 0; i < NBUF; i++)
+        if (owned[i].copy)
+            memcpy(m->buf[i], src->buf[i], owned[i].elem * owned_count(m, i));
     return m;
+nomem:
+    fm_mill_free(m);
+    fm_error_set(err, FM_FAIL, "out of memory copying the milling state");
+    return NULL;
 }
 
-// everything fm_mill_new allocated (not the stock)
+// everything the state owns (not the stock)
 void fm_mill_free(fm_mill *m)
 {
     if (!m)
         return;
-    free(m->mem);
-    free(m->ub);
-    free(m->ring);
-    free(m->sc);
+    for (int i = 0; i < NBUF; i++)
+        free(m->buf[i]);
     free(m);
 }
 
@@ -234,9 +261,10 @@ long fm_mill_slices(const fm_mill *m) { return m->slices; }
 // heap held by the state
 size_t fm_mill_bytes(const fm_mill *m)
 {
-    return sizeof *m + sizeof *m->mem * (size_t)m->ns * (size_t)m->bins +
-           sizeof *m->ub * (size_t)m->bins +
-           sizeof *m->ring * (size_t)m->ring_cap + sizeof *m->sc * (size_t)m->ns;
+    size_t b = sizeof *m;
+    for (int i = 0; i < NBUF; i++)
+        b += owned[i].elem * owned_count(m, i);
+    return b;
 }
 
 //---- chip memory ----
@@ -366,8 +394,28 @@ static const pastpose *ring_at(const fm_mill *m, int k)
     return &m->ring[(m->ring_head + k) % m->ring_cap];
 }
 
-// sweep the cylinder from the last cut pose to p
-static void cut_one(fm_mill *m, const pastpose *p)
+// the chords of one removal, swept together by fm_stock_cut_path: each
+// ray is then visited once, not once per chord (a vibrating tool makes
+// tens of chords per removal)
+#define FM_MILL_PATH 64
+typedef struct cutpath {
+    fm_cyl c[FM_MILL_PATH];
+    int n;
+} cutpath;
+
+// sweep the chords gathered so far, keeping the last pose as the start
+static void path_flush(fm_mill *m, cutpath *cp)
+{
+    if (cp->n > 1)
+        fm_stock_cut_path(m->stock, cp->c, cp->n);
+    if (cp->n > 0) {
+        cp->c[0] = cp->c[cp->n - 1];
+        cp->n = 1;
+    }
+}
+
+// one more chord: the cylinder from the last cut pose to p
+static void cut_one(fm_mill *m, cutpath *cp, const pastpose *p)
 {
     fm_cyl b = {{p->tip[0], p->tip[1], p->tip[2]},
                 {p->axis[0], p->axis[1], p->axis[2]},
@@ -376,9 +424,13 @@ static void cut_one(fm_mill *m, const pastpose *p)
         m->last_cut = b;
         m->have_cut = 1;
     }
-    fm_stock_cut(m->stock, &m->last_cut, &b);
+    if (cp->n == 0)
+        cp->c[cp->n++] = m->last_cut;
+    cp->c[cp->n++] = b;
     m->last_cut = b;
     m->cuts++;
+    if (cp->n == FM_MILL_PATH)
+        path_flush(m, cp);
 }
 
 // distance of x from the segment a-b
@@ -410,8 +462,9 @@ static void cut_to(fm_mill *m, int k)
 {
     double piece = m->radius / 5;
     int start = -1; /* the pose the last sweep ended at; -1: m->last_cut */
+    cutpath cp = {.n = 0};
     if (!m->have_cut) {
-        cut_one(m, ring_at(m, 0)); /* the first pose: nothing swept yet */
+        cut_one(m, &cp, ring_at(m, 0)); /* the first pose: nothing swept yet */
         start = 0;
     }
     for (int i = start + 1; i <= k; i++) {
@@ -426,36 +479,40 @@ static void cut_to(fm_mill *m, int k)
             split = off_segment(ring_at(m, (start + i) / 2)->tip, a, x) >
                     FM_MILL_CHORD_TOL;
         if (split && i - 1 > start) {
-            cut_one(m, ring_at(m, i - 1));
+            cut_one(m, &cp, ring_at(m, i - 1));
             start = i - 1;
         }
     }
     if (k > start)
-        cut_one(m, ring_at(m, k));
+        cut_one(m, &cp, ring_at(m, k));
+    path_flush(m, &cp);
     m->ring_head = (m->ring_head + k + 1) % m->ring_cap;
     m->ring_len -= k + 1;
 }
 
-// keep a pose for removal, growing the ring if the lag needs it
+// room for one more pose, growing (and unwrapping) the ring when the lag
+// spans more steps than fit; FM_FAIL, nothing changed, when out of memory
+static int ring_reserve(fm_mill *m)
+{
+    if (m->ring_len < m->ring_cap)
+        return FM_OK;
+    int cap = 2 * m->ring_cap;
+    pastpose *r = cap > 0 ? malloc(sizeof *r * (size_t)cap) : NULL;
+    if (!r)
+        return FM_FAIL;
+    for (int i = 0; i < m->ring_len; i++)
+        r[i] = *ring_at(m, i);
+    free(m->ring);
+    m->ring = r;
+    m->ring_cap = cap;
+    m->ring_head = 0;
+    return FM_OK;
+}
+
+// keep a pose for removal (ring_reserve made room)
 static void ring_push(fm_mill *m, const double *tip, const double *axis,
                       double phi)
 {
-    if (m->ring_len == m->ring_cap) {
-        // grow and unwrap; only when the lag spans more steps than fit
-        int cap = 2 * m->ring_cap;
-        pastpose *r = malloc(sizeof *r * (size_t)cap);
-        if (r) {
-            for (int i = 0; i < m->ring_len; i++)
-                r[i] = *ring_at(m, i);
-            free(m->ring);
-            m->ring = r;
-            m->ring_cap = cap;
-            m->ring_head = 0;
-        } else {
-            // no memory: remove the oldest pose early to make room
-            cut_to(m, 0);
-        }
-    }
     pastpose *p = &m->ring[(m->ring_head + m->ring_len) % m->ring_cap];
     memcpy(p->tip, tip, sizeof p->tip);
     memcpy(p->axis, axis, sizeof p->axis);
@@ -477,10 +534,11 @@ static void remove_behind(fm_mill *m, double phi)
 }
 
 // cut everything still pending, up to the newest pose
-void fm_mill_finish(fm_mill *m)
+int fm_mill_finish(fm_mill *m)
 {
     if (m->ring_len > 0)
         cut_to(m, m->ring_len - 1);
+    return fm_stock_ok(m->stock) ? FM_OK : FM_FAIL;
 }
 
 //---- the step ----
@@ -523,23 +581,60 @@ typedef struct stepframe {
     double phi, delta;
 } stepframe;
 
+//---- the edge down the helix ----
+
+// cos and sin of a tooth's edge angle psi = dir (a0 - k_beta z) at one
+// slice; helix_next turns it by the helix lag to the next slice up
+typedef struct helix {
+    double c, s;
+} helix;
+
+// the edge of the tooth at angle a0 (at z = 0), at height z
+static helix helix_at(const fm_mill *m, double a0, double z)
+{
+    double psi = m->cfg.dir * (a0 - m->kbeta * z);
+    return (helix){cos(psi), sin(psi)};
+}
+
+// one slice up: rotate by dk = -dir k_beta dz
+static void helix_next(const fm_mill *m, helix *h)
+{
+    double cn = h->c * m->cos_dk - h->s * m->sin_dk;
+    h->s = h->s * m->cos_dk + h->c * m->sin_dk;
+    h->c = cn;
+}
+
+// the edge direction u = cos psi x_t + sin psi y_t
+static void helix_dir(const stepframe *sf, const helix *h, double u[3])
+{
+    for (int i = 0; i < 3; i++)
+        u[i] = h->c * sf->xt[i] + h->s * sf->yt[i];
+}
+
+// the material along -u from the edge point at height z, at most hmax:
+// the chip where the stock limits it
+static double edge_material(const fm_mill *m, const stepframe *sf, double z,
+                            const double u[3], double hmax)
+{
+    double e[3], mu[3];
+    for (int i = 0; i < 3; i++) {
+        e[i] = sf->tip[i] + z * sf->a[i] + m->radius * u[i];
+        mu[i] = -u[i];
+    }
+    return fm_stock_material_along(m->stock, e, mu, hmax);
+}
+
 // the chip at height z for tooth angle a0 (at z = 0): the material along
 // -u from the edge, at most d . u
 static double chip_at(const fm_mill *m, const stepframe *sf, double z,
                       double a0, const slicechip *c, double u[3])
 {
-    double psi = m->cfg.dir * (a0 - m->kbeta * z);
-    double cp = cos(psi), sp = sin(psi), e[3], mu[3];
-    for (int i = 0; i < 3; i++)
-        u[i] = cp * sf->xt[i] + sp * sf->yt[i];
+    helix h = helix_at(m, a0, z);
+    helix_dir(sf, &h, u);
     double hmem = c->mem ? lesser(dot3(c->d, u), m->radius) : m->radius;
     if (hmem <= 0)
         return 0;
-    for (int i = 0; i < 3; i++) {
-        e[i] = sf->tip[i] + z * sf->a[i] + m->radius * u[i];
-        mu[i] = -u[i];
-    }
-    return fm_stock_material_along(m->stock, e, mu, hmem);
+    return edge_material(m, sf, z, u, hmem);
 }
 
 // eq. 6 for a slice of height dz at z with chip h: force on the tool and
@@ -565,10 +660,15 @@ static void add_force(const fm_mill *m, const stepframe *sf, double z,
 }
 
 // the force at a pose; commit: also record the sweep in the chip memory,
-// the pose for removal, and remove
-static void evaluate(fm_mill *m, const double pose[12], double phi,
-                     fm_mill_out *out, int commit)
+// the pose for removal, and remove.  FM_FAIL, nothing changed, when the
+// ring cannot take the pose
+static int evaluate(fm_mill *m, const double pose[12], double phi,
+                    fm_mill_out *out, int commit)
 {
+    if (commit && ring_reserve(m)) {
+        memset(out, 0, sizeof *out);
+        return FM_FAIL;
+    }
     stepframe sf = {.tip = pose,
                     .xt = {pose[3], pose[6], pose[9]},
                     .yt = {pose[4], pose[7], pose[10]},
@@ -606,17 +706,15 @@ static void evaluate(fm_mill *m, const double pose[12], double phi,
     }
     for (int j = 0; j < m->cfg.tool.teeth; j++) {
         double a0 = phi + j * m->pitch, z0 = (k0 + 0.5) * dz;
-        double psi = s * (a0 - m->kbeta * z0);
-        double cp = cos(psi), sp = sin(psi);
+        helix hx = helix_at(m, a0, z0);
         // every slice: memory, chip
         for (int k = k0; k <= k1; k++) {
             double z = (k + 0.5) * dz, th = a0 - m->kbeta * z + s * delta;
             double u[3], c[3], cm[3];
             slicechip *sc = &m->sc[k];
-            for (int i = 0; i < 3; i++) {
-                u[i] = cp * xt[i] + sp * yt[i];
+            helix_dir(&sf, &hx, u);
+            for (int i = 0; i < 3; i++)
                 c[i] = tip[i] + z * a[i];
-            }
             chipcell *row = m->mem + (size_t)k * m->bins;
             double hmem = R;
             sc->mem = chip_read(m, row, th, phi, cm);
@@ -635,24 +733,15 @@ static void evaluate(fm_mill *m, const double pose[12], double phi,
             }
             sc->h = 0;
             sc->hmem = hmem;
-            if (hmem > 0) {
-                double e[3] = {c[0] + R * u[0], c[1] + R * u[1],
-                               c[2] + R * u[2]};
-                double mu[3] = {-u[0], -u[1], -u[2]};
-                sc->h = fm_stock_material_along(m->stock, e, mu, hmem);
-            }
-            // next slice's edge direction: rotate by the helix lag
-            double cn = cp * m->cos_dk - sp * m->sin_dk;
-            sp = sp * m->cos_dk + cp * m->sin_dk;
-            cp = cn;
+            if (hmem > 0)
+                sc->h = edge_material(m, &sf, z, u, hmem);
+            helix_next(m, &hx);
         }
         // forces; a slice whose neighbour differs in engagement holds a
         // limit of the engaged length, and so may an end of the stock
         // box: evaluate those at FM_MILL_SUB heights
         int cutting = 0;
-        psi = s * (a0 - m->kbeta * z0);
-        cp = cos(psi);
-        sp = sin(psi);
+        hx = helix_at(m, a0, z0);
         for (int k = k0; k <= k1; k++) {
             const slicechip *sc = &m->sc[k];
             int in = sc->h > 0;
@@ -662,8 +751,7 @@ static void evaluate(fm_mill *m, const double pose[12], double phi,
             if (in == below && in == above && !end) {
                 if (in) {
                     double u[3];
-                    for (int i = 0; i < 3; i++)
-                        u[i] = cp * xt[i] + sp * yt[i];
+                    helix_dir(&sf, &hx, u);
                     add_force(m, &sf, (k + 0.5) * dz, dz, sc->h, u, F, M);
                     hmax = greater(hmax, sc->h);
                     cutting = 1;
@@ -680,9 +768,7 @@ static void evaluate(fm_mill *m, const double pose[12], double phi,
                 }
                 m->slices += commit ? FM_MILL_SUB : 0;
             }
-            double cn = cp * m->cos_dk - sp * m->sin_dk;
-            sp = sp * m->cos_dk + cp * m->sin_dk;
-            cp = cn;
+            helix_next(m, &hx);
         }
         engaged += cutting;
     }
@@ -691,7 +777,7 @@ static void evaluate(fm_mill *m, const double pose[12], double phi,
     out->engaged = engaged;
     out->h_max = hmax;
     if (!commit)
-        return;
+        return FM_OK;
     m->slices += (long)m->cfg.tool.teeth * (k1 - k0 + 1);
     memcpy(m->prev_tip, tip, sizeof m->prev_tip);
     memcpy(m->prev_axis, a, sizeof m->prev_axis);
@@ -702,13 +788,14 @@ static void evaluate(fm_mill *m, const double pose[12], double phi,
     m->steps++;
     if (m->steps % m->cfg.removal_every == 0)
         remove_behind(m, phi);
+    return fm_stock_ok(m->stock) ? FM_OK : FM_FAIL;
 }
 
 // an accepted step: force, chip memory, removal
-void fm_mill_step(fm_mill *m, const double pose[12], double phi,
-                  fm_mill_out *out)
+int fm_mill_step(fm_mill *m, const double pose[12], double phi,
+                 fm_mill_out *out)
 {
-    evaluate(m, pose, phi, out, 1);
+    return evaluate(m, pose, phi, out, 1);
 }
 
 // a trial step: force only

@@ -36,7 +36,7 @@ typedef struct fm_tool {
     int teeth;
 } fm_tool;
 
-/* check a tool; -1 and err (FM_BADINPUT) when a value is out of range */
+/* check a tool; FM_BADINPUT and err when a value is out of range */
 int fm_tool_check(const fm_tool *t, fm_error *err);
 
 typedef struct fm_material {
@@ -89,17 +89,21 @@ fm_mill *fm_mill_copy(const fm_mill *src, fm_stock *stock, fm_error *err);
 
 /* one accepted time step at the tool pose and spindle angle phi (rad,
  * non-decreasing between calls); fills out.  The stock is cut behind the
- * teeth (see docs/milling.md): call fm_mill_finish at the end. */
-void fm_mill_step(fm_mill *m, const double pose[12], double phi,
-                  fm_mill_out *out);
+ * teeth (see docs/milling.md): call fm_mill_finish at the end.  FM_FAIL
+ * when out of memory: the removal ring could not grow (then the step is
+ * not taken and nothing changed, out is zero), or the stock could not
+ * (fm_stock_ok is 0, the stock misses part of a cut). */
+int fm_mill_step(fm_mill *m, const double pose[12], double phi,
+                 fm_mill_out *out);
 /* the force fm_mill_step would return at this pose and angle (phi not
  * below the last step's), changing nothing: for the trial stages of an
  * integrator between two accepted steps.  Uses scratch space in m: one
  * fm_mill per thread. */
 void fm_mill_probe(fm_mill *m, const double pose[12], double phi,
                    fm_mill_out *out);
-/* remove the material still pending up to the last pose */
-void fm_mill_finish(fm_mill *m);
+/* remove the material still pending up to the last pose; FM_FAIL if the
+ * stock ran out of memory on the way (or before) */
+int fm_mill_finish(fm_mill *m);
 
 /* counters */
 long fm_mill_steps(const fm_mill *m);

@@ -39,6 +39,12 @@ typedef struct fm_cyl {
  * correct to second order in the angle between a.axis and b.axis on the
  * cylinder's faces and within 1 um at its rims (stock_cut.c) */
 void fm_stock_cut(fm_stock *s, const fm_cyl *a, const fm_cyl *b);
+/* the same for a path: the sweeps from c[k] to c[k + 1] for k < n - 1
+ * (c[0] alone if n is 1), all in one pass over the rays, which costs
+ * little more than one fm_stock_cut for a short path that vibrates or
+ * turns slightly (every piece's exact interval is computed only on the
+ * rays where a bound of it still meets material: stock_cut.c) */
+void fm_stock_cut_path(fm_stock *s, const fm_cyl *c, int n);
 
 /* 1 while every cut was complete; 0 once a cut could not allocate (rare:
  * only rays holding more than two intervals use the heap) */
@@ -90,8 +96,16 @@ typedef struct fm_stock_diff {
  * point: axis,i,j,s_ideal,s_actual,deviation */
 int fm_stock_compare(const fm_stock *actual, const fm_stock *ideal,
                      fm_stock_diff *diff, FILE *csv, fm_error *err);
+/* the same, with only the points whose |deviation| exceeds csv_min (m)
+ * in the CSV (csv_min < 0: every point); *rows (may be NULL) receives the
+ * count of lines written.  The statistics still cover every point. */
+int fm_stock_compare_csv(const fm_stock *actual, const fm_stock *ideal,
+                         fm_stock_diff *diff, FILE *csv, double csv_min,
+                         long *rows, fm_error *err);
 
-/* closed triangulated surface of the material, binary STL */
+/* closed triangulated surface of the material, binary STL, flat faces
+ * merged (mill/mesh.h has the mesh itself and the .vtp with deviations);
+ * any stream */
 int fm_stock_write_stl(const fm_stock *s, FILE *f, fm_error *err);
 
 #endif

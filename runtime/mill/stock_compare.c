@@ -11,6 +11,7 @@
  * of the symmetric difference of the two material sets to sum_abs, which is
  * what sum |d| is when the counts agree, so eq. 11 stays continuous.
  */
+#include "base/num.h"
 #include "mill/stock_impl.h"
 
 #include <math.h>
@@ -69,7 +70,18 @@ static double sym_diff(const fm_ray *p, const fm_ray *q)
 int fm_stock_compare(const fm_stock *actual, const fm_stock *ideal,
                      fm_stock_diff *diff, FILE *csv, fm_error *err)
 {
+    return fm_stock_compare_csv(actual, ideal, diff, csv, -1, NULL, err);
+}
+
+/* the same, the CSV holding only the ends moved by more than csv_min */
+int fm_stock_compare_csv(const fm_stock *actual, const fm_stock *ideal,
+                         fm_stock_diff *diff, FILE *csv, double csv_min,
+                         long *rows, fm_error *err)
+{
     memset(diff, 0, sizeof *diff);
+    long nrow = 0;
+    if (rows)
+        *rows = 0;
     for (int a = 0; a < 3; a++) {
         if (actual->n[a] != ideal->n[a] ||
             fabs(actual->lo[a] - ideal->lo[a]) > FM_STOCK_EPS ||
@@ -80,7 +92,7 @@ int fm_stock_compare(const fm_stock *actual, const fm_stock *ideal,
                          "by %g)",
                          "xyz"[a], actual->n[a], actual->lo[a], actual->d[a],
                          ideal->n[a], ideal->lo[a], ideal->d[a]);
-            return -1;
+            return FM_BADINPUT;
         }
     }
     acc face[6], all;
@@ -105,9 +117,13 @@ int fm_stock_compare(const fm_stock *actual, const fm_stock *ideal,
                     acc_add(&face[2 * a + end], d);
                     acc_add(&all, d);
                     sum_abs += fabs(d);
-                    if (csv)
+                    if (csv && (csv_min < 0 || fabs(d) > csv_min)) {
+                        locale_t loc = fm_locale_c();
                         fprintf(csv, "%c,%d,%d,%.17g,%.17g,%.17g\n",
                                 "xyz"[a], iu, iv, vi[m], va[m], d);
+                        fm_locale_restore(loc);
+                        nrow++;
+                    }
                 }
             }
         }
@@ -116,9 +132,11 @@ int fm_stock_compare(const fm_stock *actual, const fm_stock *ideal,
     for (int k = 0; k < 6; k++)
         acc_done(&face[k], &diff->face[k]);
     acc_done(&all, &diff->all);
+    if (rows)
+        *rows = nrow;
     if (csv && ferror(csv)) {
         fm_error_set(err, FM_FAIL, "stock compare: writing the CSV failed");
-        return -1;
+        return FM_FAIL;
     }
-    return 0;
+    return FM_OK;
 }

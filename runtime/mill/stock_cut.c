@@ -61,7 +61,7 @@ static void axpy3(double y[3], const double a[3], double k, const double b[3])
 /* everything about one translating cylinder that does not depend on the
  * ray, for the rays of one family */
 typedef struct sweep {
-    const double *P; /* tip at the start */
+    double P[3];     /* tip at the start */
     double w[3];     /* unit axis */
     double D[3];     /* tip motion */
     double r, r2, len;
@@ -429,76 +429,308 @@ static int ray_has(const fm_ray *r, double x0, double x1)
     return 0;
 }
 
-/* remove what the cylinder (axis w, unit) sweeps moving from P0 to P1 */
-static void cut_translation(fm_stock *s, const double P0[3],
-                            const double P1[3], const double w[3], double r,
-                            double len)
-{
+//---- many translations at once ----
+
+/* A call removes a batch of pieces (translations with a fixed axis: the
+ * chords of a tool path, and the pieces of their axis changes) ray by ray:
+ * every ray is read once, and the exact interval (ray_sweep) of a piece
+ * is computed only where a cheap bound of it (pbound below) still meets
+ * material on the ray.  The pieces a ray needs are taken deepest first, so
+ * that the others then find nothing left within their bound: one or two
+ * exact intervals per ray whatever the batch, where one call per piece
+ * would compute every piece's on every ray it holds material near.  The
+ * result is the one piece by piece: every piece whose interval meets the
+ * material is subtracted exactly; only the order differs, which matters
+ * only below FM_STOCK_MINCUT. */
+#define FM_CUT_BATCH 64
+
+/* a piece: one translating cylinder and its bounding box */
+typedef struct piece {
     sweep sw;
-    sw.P = P0;
-    for (int k = 0; k < 3; k++) {
-        sw.w[k] = w[k];
-        sw.D[k] = P1[k] - P0[k];
+    double lo[3], hi[3];
+} piece;
+
+/* a bound of a piece's interval on the rays of one family, in terms of
+ * the ray's position (ou, ov) on the lattice: the box along the rays; the
+ * end planes, s in [(k0 - cw) / wa, (k1 - cw) / wa], cw = (o - P) . w
+ * affine in (ou, ov); and the side, s within H of m(lambda) (ray_sweep's
+ * m), H from the least distance across of the ray from the moving axis
+ * (one coordinate q, affine, along w x e).  A bound is used only where it
+ * is well conditioned (|wa|, |ep|^2 not small), and inflated beyond
+ * ray_sweep's tolerances and rounding */
+typedef struct pbound {
+    int iu0, iu1, iv0, iv1; /* the box's rays */
+    int cull;               /* rays along the axis: cull rows to the stadium */
+    double rr;              /* the stadium's radius */
+    double alo, ahi;        /* the box along the rays */
+    double cu, cv, c0;      /* cw = cu ou + cv ov - c0 */
+    int slab;               /* the end planes bound s */
+    double k0, k1, iwa;
+    int tcheck;             /* rays across the axis: cw must allow t */
+    double t0, t1;          /* cw within [t0, t1] */
+    int side;               /* the side bounds s */
+    double nu, nv, q0, q1;  /* q = nu ou + nv ov - q0 over [q - q1, q] */
+    double rt2, Pa, wa, iA, dm, mside;
+} pbound;
+
+/* the bound of piece p on family a (sweep_family done) */
+static void piece_bound(const fm_stock *s, const piece *p, int a, int u,
+                        int v, pbound *b)
+{
+    const sweep *w = &p->sw;
+    const double tol = 4 * FM_STOCK_EPS;
+    b->alo = p->lo[a];
+    b->ahi = p->hi[a];
+    // rays within 45 deg of the axis: the stadium is narrower than the
+    // box away from its middle row (it covers any tilt, by len |ep|)
+    b->rr = w->r + 2 * FM_STOCK_EPS + w->len * sqrt(w->A);
+    b->cull = w->par || w->A < 0.5;
+    b->cu = w->w[u];
+    b->cv = w->w[v];
+    b->c0 = dot3(w->P, w->w);
+    // the end planes: 0 <= cw + s wa - lam Dw <= len, inflated by tol
+    // and by unit_lam's slack on lambda, then by tol along s
+    b->slab = w->slab_s && fabs(w->wa) >= 0.1;
+    b->tcheck = !w->slab_s;
+    double slack = tol + 2e-12 * fabs(w->Dw);
+    if (b->slab) {
+        b->iwa = 1 / w->wa;
+        b->k0 = fmin(0, w->Dw) - slack - tol * fabs(w->wa);
+        b->k1 = w->len + fmax(0, w->Dw) + slack + tol * fabs(w->wa);
     }
-    sw.r = r;
-    sw.r2 = r * r;
-    sw.len = len;
-    sw.Dw = dot3(sw.D, sw.w);
-    axpy3(sw.Dp, sw.D, -sw.Dw, sw.w);
-    sw.Cp = dot3(sw.Dp, sw.Dp);
+    if (b->tcheck) {
+        b->t0 = fmin(0, w->Dw) - slack;
+        b->t1 = w->len + fmax(0, w->Dw) + slack;
+    }
+    // the side: with n = w x e / |w x e|, the ray's offset across both
+    // is q - lam q1, and s lies within sqrt((r^2 - q^2) / A) of m
+    b->side = !w->par && w->A >= 0.01;
+    if (b->side) {
+        double e[3] = {0, 0, 0}, n[3];
+        e[a] = 1;
+        n[0] = w->w[1] * e[2] - w->w[2] * e[1];
+        n[1] = w->w[2] * e[0] - w->w[0] * e[2];
+        n[2] = w->w[0] * e[1] - w->w[1] * e[0];
+        double nn = sqrt(dot3(n, n));
+        for (int k = 0; k < 3; k++)
+            n[k] /= nn;
+        b->nu = n[u];
+        b->nv = n[v];
+        b->q0 = dot3(w->P, n);
+        b->q1 = dot3(w->D, n);
+        b->rt2 = (w->r + tol) * (w->r + tol);
+        b->Pa = w->P[a];
+        b->wa = w->wa;
+        b->iA = 1 / w->A;
+        b->dm = (w->D[a] - w->wa * w->Dw) / w->A;
+        b->mside = tol + 2e-12 * fabs(b->dm);
+    }
+    (void)s;
+}
+
+/* the bound [*lo, *hi] of the piece's interval on the ray at (ou, ov); 0
+ * if the ray surely misses the piece */
+static int bound_ray(const pbound *b, double ou, double ov, double *lo,
+                     double *hi)
+{
+    double l = b->alo, h = b->ahi;
+    double cw = b->cu * ou + b->cv * ov - b->c0;
+    if (b->slab) {
+        double s0 = (b->k0 - cw) * b->iwa, s1 = (b->k1 - cw) * b->iwa;
+        l = max2(l, min2(s0, s1));
+        h = min2(h, max2(s0, s1));
+    } else if (b->tcheck && (cw < b->t0 || cw > b->t1)) {
+        return 0;
+    }
+    if (b->side) {
+        double q = b->nu * ou + b->nv * ov - b->q0, q2 = q - b->q1;
+        double d = (q > 0) != (q2 > 0) ? 0 : min2(fabs(q), fabs(q2));
+        double d2 = d * d;
+        if (d2 > b->rt2)
+            return 0;
+        double H = sqrt((b->rt2 - d2) * b->iA) + b->mside;
+        double m0 = (b->Pa + b->wa * cw) * b->iA, m1 = m0 + b->dm;
+        l = max2(l, min2(m0, m1) - H);
+        h = min2(h, max2(m0, m1) + H);
+    }
+    *lo = l;
+    *hi = h;
+    return h >= l;
+}
+
+/* length of the ray's material inside (x0, x1) beyond the margin ray_has
+ * allows; 0 if none */
+static double ray_overlap(const fm_ray *r, double x0, double x1)
+{
+    const double *v = fm_ray_cv(r);
+    double len = 0;
+    x0 += 2 * FM_STOCK_EPS;
+    x1 -= 2 * FM_STOCK_EPS;
+    for (int m = 0; m < r->n; m++) {
+        double d = min2(v[2 * m + 1], x1) - max2(v[2 * m], x0);
+        if (d > 0)
+            len += d;
+    }
+    return len;
+}
+
+/* the pieces' sweeps, ray by ray, in one family */
+static void cut_family(fm_stock *s, piece *pc, int n, int a)
+{
+    fm_family *f = &s->fam[a];
+    int u = f->u, v = f->v;
+    pbound pb[FM_CUT_BATCH];
+    int idx[FM_CUT_BATCH], np = 0, V0 = s->n[v], V1 = -1;
+    for (int k = 0; k < n; k++) {
+        pbound *b = &pb[np];
+        if (!cell_range(s, u, pc[k].lo[u], pc[k].hi[u], &b->iu0, &b->iu1) ||
+            !cell_range(s, v, pc[k].lo[v], pc[k].hi[v], &b->iv0, &b->iv1))
+            continue;
+        sweep_family(&pc[k].sw, a);
+        piece_bound(s, &pc[k], a, u, v, b);
+        idx[np++] = k;
+        V0 = b->iv0 < V0 ? b->iv0 : V0;
+        V1 = b->iv1 > V1 ? b->iv1 : V1;
+    }
+    double o[3];
+    o[a] = 0;
+    for (int iv = V0; iv <= V1; iv++) {
+        o[v] = s->c[v][iv];
+        // the pieces in this row, their rays, and the row's extent
+        int act[FM_CUT_BATCH], ju0[FM_CUT_BATCH], ju1[FM_CUT_BATCH], na = 0;
+        int U0 = s->n[u], U1 = -1;
+        double alo = INFINITY, ahi = -INFINITY;
+        for (int j = 0; j < np; j++) {
+            const pbound *b = &pb[j];
+            if (iv < b->iv0 || iv > b->iv1)
+                continue;
+            int j0 = b->iu0, j1 = b->iu1;
+            if (b->cull) {
+                // rays along the axis see the sweep as a stadium: only the
+                // rays inside it need a look
+                const sweep *w = &pc[idx[j]].sw;
+                double sp0[2] = {w->P[u], w->P[v]};
+                double sp1[2] = {w->P[u] + w->D[u], w->P[v] + w->D[v]};
+                double x0, x1;
+                if (!stadium_row(sp0, sp1, b->rr, o[v], &x0, &x1) ||
+                    !cell_range(s, u, x0, x1, &j0, &j1))
+                    continue;
+                j0 = j0 > b->iu0 ? j0 : b->iu0;
+                j1 = j1 < b->iu1 ? j1 : b->iu1;
+                if (j1 < j0)
+                    continue;
+            }
+            act[na] = j;
+            ju0[na] = j0;
+            ju1[na++] = j1;
+            U0 = j0 < U0 ? j0 : U0;
+            U1 = j1 > U1 ? j1 : U1;
+            alo = min2(alo, b->alo);
+            ahi = max2(ahi, b->ahi);
+        }
+        size_t row = (size_t)f->nu * (size_t)iv;
+        for (int iu = U0; iu <= U1; iu++) {
+            // most rays in the box hold no material where the tool is
+            const fm_ray *rd = fm_fam_ray(f, row + iu);
+            if (!ray_has(rd, alo, ahi))
+                continue;
+            o[u] = s->c[u][iu];
+            // the pieces whose bound still meets material here
+            int cj[FM_CUT_BATCH], nc = 0;
+            double clo[FM_CUT_BATCH], chi[FM_CUT_BATCH];
+            for (int q = 0; q < na; q++) {
+                if (iu < ju0[q] || iu > ju1[q])
+                    continue;
+                int j = act[q];
+                if (bound_ray(&pb[j], o[u], o[v], &clo[nc], &chi[nc]) &&
+                    ray_has(rd, clo[nc], chi[nc]))
+                    cj[nc++] = j;
+            }
+            // deepest first: each exact cut leaves less for the others
+            fm_ray *ray = NULL;
+            while (nc > 0) {
+                int best = -1;
+                double most = 0;
+                for (int c = 0; c < nc; c++) {
+                    double l = ray_overlap(rd, clo[c], chi[c]);
+                    if (l > most || (best < 0 && l > 0)) {
+                        most = l;
+                        best = c;
+                    }
+                }
+                if (best < 0)
+                    break;
+                double s0, s1;
+                if (ray_sweep(&pc[idx[cj[best]]].sw, o, &s0, &s1) &&
+                    (ray || (ray = fm_fam_ray_w(s, f, row + iu)))) {
+                    fm_ray_subtract(s, ray, s0, s1);
+                    rd = ray;
+                }
+                nc--;
+                cj[best] = cj[nc];
+                clo[best] = clo[nc];
+                chi[best] = chi[nc];
+            }
+        }
+    }
+}
+
+/* the box of the cylinder (axis w, unit) moving from P0 to P1 as piece p;
+ * 0 if it misses the stock */
+static int piece_init(const fm_stock *s, piece *p, const double P0[3],
+                      const double P1[3], const double w[3], double r,
+                      double len)
+{
+    sweep *sw = &p->sw;
+    for (int k = 0; k < 3; k++) {
+        sw->P[k] = P0[k];
+        sw->w[k] = w[k];
+        sw->D[k] = P1[k] - P0[k];
+    }
+    sw->r = r;
+    sw->r2 = r * r;
+    sw->len = len;
+    sw->Dw = dot3(sw->D, sw->w);
+    axpy3(sw->Dp, sw->D, -sw->Dw, sw->w);
+    sw->Cp = dot3(sw->Dp, sw->Dp);
 
     // bounding box: each end disc of radius r with normal w reaches
     // r sqrt(1 - w_k^2) along axis k, summed from the other components:
     // 1 - w_k^2 cancels to 0 for an axis within 1e-8 of k, the box then
     // cut off the rim's rise and ray_has skipped rays the tool cuts
-    double lo[3], hi[3];
     for (int k = 0; k < 3; k++) {
         double wk1 = w[(k + 1) % 3], wk2 = w[(k + 2) % 3];
         double ext = r * sqrt(wk1 * wk1 + wk2 * wk2) + FM_STOCK_EPS;
         double e0 = P0[k] + len * w[k], e1 = P1[k] + len * w[k];
-        lo[k] = fmin(fmin(P0[k], e0), fmin(P1[k], e1)) - ext;
-        hi[k] = fmax(fmax(P0[k], e0), fmax(P1[k], e1)) + ext;
-        if (hi[k] <= s->lo[k] || lo[k] >= s->hi[k])
-            return;
+        p->lo[k] = fmin(fmin(P0[k], e0), fmin(P1[k], e1)) - ext;
+        p->hi[k] = fmax(fmax(P0[k], e0), fmax(P1[k], e1)) + ext;
+        if (p->hi[k] <= s->lo[k] || p->lo[k] >= s->hi[k])
+            return 0;
     }
-    for (int a = 0; a < 3; a++) {
-        fm_family *f = &s->fam[a];
-        int u = f->u, v = f->v, iu0, iu1, iv0, iv1;
-        if (!cell_range(s, u, lo[u], hi[u], &iu0, &iu1) ||
-            !cell_range(s, v, lo[v], hi[v], &iv0, &iv1))
-            continue;
-        sweep_family(&sw, a);
-        // rays along the axis see the sweep as a stadium: only the rays
-        // inside it need a look (the margin covers a slightly tilted axis)
-        double sp0[2] = {P0[u], P0[v]}, sp1[2] = {P1[u], P1[v]};
-        double rr = r + 2 * FM_STOCK_EPS + len * sqrt(sw.A);
-        double o[3];
-        o[a] = 0;
-        for (int iv = iv0; iv <= iv1; iv++) {
-            o[v] = s->c[v][iv];
-            int ju0 = iu0, ju1 = iu1;
-            if (sw.par) {
-                double x0, x1;
-                if (!stadium_row(sp0, sp1, rr, o[v], &x0, &x1) ||
-                    !cell_range(s, u, x0, x1, &ju0, &ju1))
-                    continue;
-                ju0 = ju0 > iu0 ? ju0 : iu0;
-                ju1 = ju1 < iu1 ? ju1 : iu1;
-            }
-            size_t row = (size_t)f->nu * (size_t)iv;
-            for (int iu = ju0; iu <= ju1; iu++) {
-                // most rays in the box hold no material where the tool is
-                if (!ray_has(fm_fam_ray(f, row + iu), lo[a], hi[a]))
-                    continue;
-                o[u] = s->c[u][iu];
-                double s0, s1;
-                fm_ray *ray;
-                if (ray_sweep(&sw, o, &s0, &s1) &&
-                    (ray = fm_fam_ray_w(s, f, row + iu)))
-                    fm_ray_subtract(s, ray, s0, s1);
-            }
-        }
-    }
+    return 1;
+}
+
+/* pieces waiting to be cut together */
+typedef struct batch {
+    fm_stock *s;
+    int n;
+    piece pc[FM_CUT_BATCH];
+} batch;
+
+static void batch_flush(batch *bt)
+{
+    for (int a = 0; a < 3 && bt->n > 0; a++)
+        cut_family(bt->s, bt->pc, bt->n, a);
+    bt->n = 0;
+}
+
+/* add the translation of the cylinder (axis w, unit) from P0 to P1 */
+static void batch_add(batch *bt, const double P0[3], const double P1[3],
+                      const double w[3], double r, double len)
+{
+    if (piece_init(bt->s, &bt->pc[bt->n], P0, P1, w, r, len) &&
+        ++bt->n == FM_CUT_BATCH)
+        batch_flush(bt);
 }
 
 //---- the cut ----
@@ -514,8 +746,8 @@ static int unit3(double u[3], const double v[3])
     return 1;
 }
 
-/* remove the sweep from a to b: one translation, or pieces of a turn */
-void fm_stock_cut(fm_stock *s, const fm_cyl *a, const fm_cyl *b)
+/* add the sweep from a to b: one translation, or pieces of a turn */
+static void batch_cut(batch *bt, const fm_cyl *a, const fm_cyl *b)
 {
     double wa[3], wb[3];
     // a degenerate tool cuts nothing
@@ -532,13 +764,13 @@ void fm_stock_cut(fm_stock *s, const fm_cyl *a, const fm_cyl *b)
     double sn = sqrt(dot3(cr, cr));
     double ang = atan2(sn, cs);
     if (ang < 1e-12) {
-        cut_translation(s, a->tip, b->tip, wa, a->r, a->len);
+        batch_add(bt, a->tip, b->tip, wa, a->r, a->len);
         return;
     }
     if (sn < 1e-9) {
         // a half turn has no unique path: sweep with each axis
-        cut_translation(s, a->tip, b->tip, wa, a->r, a->len);
-        cut_translation(s, a->tip, b->tip, wb, a->r, a->len);
+        batch_add(bt, a->tip, b->tip, wa, a->r, a->len);
+        batch_add(bt, a->tip, b->tip, wb, a->r, a->len);
         return;
     }
     // piece k is a translation with the axis at k/np over the fractions
@@ -562,6 +794,29 @@ void fm_stock_cut(fm_stock *s, const fm_cyl *a, const fm_cyl *b)
         }
         double wu[3];
         if (unit3(wu, w))
-            cut_translation(s, P0, P1, wu, a->r, a->len);
+            batch_add(bt, P0, P1, wu, a->r, a->len);
     }
+}
+
+/* remove the sweep from a to b */
+void fm_stock_cut(fm_stock *s, const fm_cyl *a, const fm_cyl *b)
+{
+    batch bt;
+    bt.s = s;
+    bt.n = 0;
+    batch_cut(&bt, a, b);
+    batch_flush(&bt);
+}
+
+/* remove the sweeps from c[0] through c[n - 1] in one pass over the rays */
+void fm_stock_cut_path(fm_stock *s, const fm_cyl *c, int n)
+{
+    batch bt;
+    bt.s = s;
+    bt.n = 0;
+    for (int k = 0; k + 1 < n; k++)
+        batch_cut(&bt, &c[k], &c[k + 1]);
+    if (n == 1)
+        batch_cut(&bt, &c[0], &c[0]);
+    batch_flush(&bt);
 }

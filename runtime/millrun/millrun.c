@@ -90,11 +90,11 @@ int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
     double t0 = fm_now();
     r->stock = fm_stock_block(j->stock_lo, j->stock_hi, j->spacing, err);
     if (!r->stock)
-        return -1;
+        return fm_error_code(err);
     r->ideal = fm_stock_copy(r->stock);
     if (!r->ideal) {
         fm_error_set(err, FM_FAIL, "out of memory for the ideal workpiece");
-        return -1;
+        return FM_FAIL;
     }
     r->vol_block = fm_stock_volume(r->stock);
     fm_job_cut_ideal(j, r->ideal);
@@ -109,12 +109,12 @@ int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
     if (!(r->duration / r->dt < 1e9)) {
         fm_error_set(err, FM_BADINPUT, "%s: the path takes %.3g s, more "
                      "than 10^9 time steps", j->file, r->duration);
-        return -1;
+        return FM_BADINPUT;
     }
     r->steps = (long)floor(r->duration / r->dt) + 1;
     fm_mill *m = fm_mill_new(&j->mill, r->stock, err);
     if (!m)
-        return -1;
+        return fm_error_code(err);
     fm_path_cursor cur;
     fm_path_cursor_init(&cur, &j->path);
     acc all[3] = {{0}}, cut[3] = {{0}};
@@ -126,7 +126,12 @@ int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
             x[k] += j->offset[k];
         fm_job_pose(x, pose);
         fm_mill_out o;
-        fm_mill_step(m, pose, phi, &o);
+        if (fm_mill_step(m, pose, phi, &o)) {
+            fm_mill_free(m);
+            fm_error_set(err, FM_FAIL, "out of memory while milling (step "
+                         "%ld of %ld)", i + 1, r->steps);
+            return FM_FAIL;
+        }
         for (int k = 0; k < 3; k++)
             acc_add(&all[k], o.force[k]);
         if (o.engaged) {
@@ -142,7 +147,7 @@ int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
         if (i % report == 0 || i == r->steps - 1)
             fm_progress_report(progress, "mill", i + 1, r->steps);
     }
-    fm_mill_finish(m);
+    int finished = fm_mill_finish(m);
     fm_mill_free(m);
     for (int k = 0; k < 3; k++) {
         r->force[k] = acc_done(&all[k]);
@@ -150,11 +155,11 @@ int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
     }
     r->vol_removed = r->vol_block - fm_stock_volume(r->stock);
     r->secs_mill = fm_now() - t1;
-    if (!fm_stock_ok(r->stock) || !fm_stock_ok(r->ideal)) {
+    if (finished || !fm_stock_ok(r->stock) || !fm_stock_ok(r->ideal)) {
         fm_error_set(err, FM_FAIL, "out of memory while cutting the stock");
-        return -1;
+        return FM_FAIL;
     }
-    return 0;
+    return FM_OK;
 }
 
 // release the workpieces of a run

@@ -126,16 +126,12 @@ int fm_simrun_init(fm_simrun *r, const fm_simjob *sj, const fm_model *m,
         rc = FM_BADINPUT;
         goto fail;
     }
-    if (traj)
-        rc = fm_traj_copy(&r->traj, traj, err);
-    else {
-        double Rpl[9], Rtool[9];
-        fm_so3_from_rpy(j->placement + 3, Rpl);
-        fm_so3_tmul(Rpl, r->R_tcp, Rtool);
-        rc = fm_traj_from_path(&r->traj, &j->path, j->placement, Rtool,
-                               sj->accel, err);
-    }
-    if (rc != FM_OK)
+    double Rpl[9], Rtool[9];
+    fm_so3_from_rpy(j->placement + 3, Rpl);
+    fm_so3_tmul(Rpl, r->R_tcp, Rtool);
+    if ((rc = fm_traj_from_path(&r->ideal_path, &j->path, j->placement, Rtool,
+                                sj->accel, err)) != FM_OK ||
+        (rc = fm_traj_copy(&r->traj, traj ? traj : &r->ideal_path, err)) != FM_OK)
         goto fail;
     r->t_end = r->traj.node[r->traj.n - 1].t;
     r->stock = fm_stock_block(j->stock_lo, j->stock_hi, j->spacing, err);
@@ -155,6 +151,7 @@ void fm_simrun_free(fm_simrun *r)
 {
     free(r->param);
     fm_traj_free(&r->traj);
+    fm_traj_free(&r->ideal_path);
     fm_stock_free(r->stock);
     fm_stock_free(r->ideal);
     memset(r, 0, sizeof *r);
@@ -166,22 +163,24 @@ static void target(void *ctx, double t, fm_target *x)
     fm_traj_sample(ctx, t, x);
 }
 
-// the unit wall normal (base frame) at a step: square to the feed and to
-// the tool axis, towards the side where the ideal workpiece has material;
-// zero when neither side or both have (entry, slotting, rest)
-static void wall_normal(const fm_simrun *r, const double Rpl[9],
-                        const fm_sim_out *o, double nrm[3])
+// the ideal tool at a step, in the stock frame, and whether it is in
+// matter; then the unit wall normal (base frame): square to the feed and
+// to the tool axis, towards the side where the ideal workpiece keeps
+// material; zero when neither side or both do (entry, slotting, rest)
+static void ideal_step(const fm_simrun *r, const double Rpl[9],
+                       const fm_traj_pt *x0, fm_simrun_step *st)
 {
     const fm_job *j = &r->sj->job;
-    double f[3], p[3], d[3], side[3], x[3];
+    double f[3], p[3], d[3], side[3], x[3], *nrm = st->normal;
     memset(nrm, 0, 3 * sizeof *nrm);
-    fm_so3_tapply(Rpl, o->target.pd, f);
-    double fl = hypot(f[0], f[1]);
-    if (fl <= 0)
-        return;
     for (int i = 0; i < 3; i++)
-        d[i] = o->target.p[i] - j->placement[i];
+        d[i] = x0->p[i] - j->placement[i];
     fm_so3_tapply(Rpl, d, p);
+    st->in_matter = fm_job_in_matter(j, p);
+    fm_so3_tapply(Rpl, x0->pd, f);
+    double fl = hypot(f[0], f[1]);
+    if (!st->in_matter || fl <= 0)
+        return;
     side[0] = -f[1] / fl, side[1] = f[0] / fl, side[2] = 0;
     double reach = j->mill.tool.diameter / 2 + 2 * j->spacing;
     int in[2];
@@ -248,23 +247,28 @@ int fm_simrun_run(fm_simrun *r, fm_simrun_fn fn, void *ctx,
     fm_sim_out o;
     int rc = FM_OK;
     fm_sim_current(s, &o);
+    fm_simrun_step st = {.o = &o};
     for (long k = 0; k <= nsteps; k++) {
         if (k > 0 && (rc = fm_sim_step(s, &o, err)) != FM_OK)
             break;
-        double dev[3], nrm[3], dn = 0;
+        fm_traj_pt x0;
+        fm_traj_sample(&r->ideal_path, o.t, &x0);
+        ideal_step(r, Rpl, &x0, &st);
+        memcpy(st.ideal, x0.p, sizeof st.ideal);
         for (int i = 0; i < 3; i++)
-            dev[i] = o.tcp[i] - o.target.p[i];
-        int in = o.engaged > 0;
-        if (in) {
-            wall_normal(r, Rpl, &o, nrm);
-            dn = dev[0] * nrm[0] + dev[1] * nrm[1] + dev[2] * nrm[2];
-            acc_add(&an, dn);
-            acc_add(&a3, sqrt(dev[0] * dev[0] + dev[1] * dev[1] +
-                              dev[2] * dev[2]));
+            st.dev[i] = o.tcp[i] - x0.p[i];
+        st.dev_n = fm_v3_dot(st.dev, st.normal);
+        if (st.in_matter) {
+            // along the normal only where there is a wall: a step with
+            // none (entry, exit, slotting) has no normal deviation, and
+            // zeros would bias the RMS and mean low
+            if (st.normal[0] != 0 || st.normal[1] != 0 || st.normal[2] != 0)
+                acc_add(&an, st.dev_n);
+            acc_add(&a3, fm_v3_norm(st.dev));
             r->steps_cut++;
         }
         if (fn)
-            fn(ctx, r, &o, dev, dn, in);
+            fn(ctx, r, &st);
         r->steps++;
         if (k % report == 0 || k == nsteps)
             fm_progress_report(progress, "simulate", k, nsteps);

@@ -77,9 +77,9 @@ void fm_sim_cfg_defaults(fm_sim_cfg *c)
     memset(c, 0, sizeof *c);
     c->drive = FM_DRIVE_TORQUE;
     c->equilibrium = 1;
-    c->rtol = 1e-6;
-    c->atol_q = 1e-10;
-    c->atol_v = 1e-7;
+    c->rtol = 1e-5;
+    c->atol_q = 1e-9;
+    c->atol_v = 1e-6;
     c->dt = 1e-5;
 }
 

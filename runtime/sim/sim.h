@@ -61,8 +61,8 @@ typedef struct fm_sim_cfg {
     double omega;            /* spindle speed, rad/s                       */
 } fm_sim_cfg;
 
-/* fill the defaults: torque drive, continuous control, 1e-6 / 1e-10 m /
- * 1e-7 m/s tolerances, equilibrium start */
+/* fill the defaults: torque drive, continuous control, rtol 1e-5, atol
+ * 1e-9 m (rad) and 1e-6 m/s (rad/s), equilibrium start */
 void fm_sim_cfg_defaults(fm_sim_cfg *c);
 
 /* one accepted step */

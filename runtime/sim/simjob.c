@@ -169,9 +169,11 @@ int fm_simjob_load(fm_simjob *sj, const char *file, fm_error *err)
     memset(sj, 0, sizeof *sj);
     sj->backend = FM_BACKEND_CC;
     sj->drive = FM_DRIVE_TORQUE;
-    sj->rtol = 1e-6;
-    sj->atol_q = 1e-10;
-    sj->atol_v = 1e-7;
+    // measured on the TX200 pass: against 1e-6 / 1e-10 / 1e-7 the
+    // deviation is the same to 4 digits, for 2x fewer IDA steps
+    sj->rtol = 1e-5;
+    sj->atol_q = 1e-9;
+    sj->atol_v = 1e-6;
     sj->accel = 2.0; // 2000 mm/s^2: about 0.2 g
     sj->equilibrium = 1;
     int rc = fm_job_load(&sj->job, file, extra, err);

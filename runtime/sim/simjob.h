@@ -54,6 +54,7 @@ typedef struct fm_simrun {
     const fm_model *model;    /* borrowed                               */
     double *param;            /* nparam: defaults + job/CLI overrides   */
     fm_traj traj;             /* the path sent to the robot (owned)     */
+    fm_traj ideal_path;       /* the job's path: the error's reference  */
     fm_stock *stock, *ideal;  /* machined and ideal workpieces (owned)  */
     double R_tcp[9];          /* TCP orientation of the pass, base frame */
     double q_pose[FM_SIM_MAXACT];
@@ -66,15 +67,25 @@ typedef struct fm_simrun {
     fm_sim_stats st;
 } fm_simrun;
 
-/* per accepted step (timeseries.csv): the step, the deviation (3D and
- * along the wall normal, m) and whether the tool is in matter */
+/* one accepted step as the error sees it */
+typedef struct fm_simrun_step {
+    const fm_sim_out *o;  /* the simulation's step                      */
+    double ideal[3];      /* the job's path at t (base frame)           */
+    double dev[3];        /* simulated TCP minus ideal, m               */
+    double normal[3];     /* the wall normal, or 0 (base frame)         */
+    double dev_n;         /* dev along the normal: > 0 into the wall     */
+    int in_matter;        /* the ideal tool overlaps the block (gamma)  */
+} fm_simrun_step;
+
+/* per accepted step (timeseries.csv, the compensation's records) */
 typedef void (*fm_simrun_fn)(void *ctx, const fm_simrun *r,
-                             const fm_sim_out *o, const double dev[3],
-                             double dev_n, int in_matter);
+                             const fm_simrun_step *st);
 
 /* prepare a run of sj on model m: parameters (defaults, then the job's
  * overrides), nodes, workpieces; traj (may be NULL) replaces the nodes
- * built from the job's path (the compensation's nodes) */
+ * built from the job's path as the path sent to the robot (the
+ * compensation's nodes); the error is always measured against the job's
+ * own path */
 int fm_simrun_init(fm_simrun *r, const fm_simjob *sj, const fm_model *m,
                    const fm_traj *traj, fm_error *err);
 /* simulate the whole pass; fn may be NULL */

@@ -32,6 +32,7 @@ static int failed(const fm_error *err)
     return err && err->code ? err->code : FM_FAIL;
 }
 
+// every one of x[0..n-1] is finite
 static int finite_n(const double *x, int n)
 {
     for (int i = 0; i < n; i++)
@@ -69,7 +70,7 @@ static void seg_update(fm_traj *tr, int i)
         fm_so3_tmul(s->F, a->R, M);
         fm_so3_log(M, s->phi0);
     } else {
-        memset(s->phi0, 0, sizeof s->phi0); // exactly: the segment starts at R_i
+        memset(s->phi0, 0, sizeof s->phi0); // exact: it starts at R_i
     }
     fm_so3_tmul(s->F, b->R, M);
     fm_so3_log(M, phi1);
@@ -89,6 +90,7 @@ static void seg_update(fm_traj *tr, int i)
 
 //---- storage ----
 
+// release the arrays; tr is empty again
 void fm_traj_free(fm_traj *tr)
 {
     free(tr->node);
@@ -129,6 +131,7 @@ static void replace(fm_traj *dst, fm_traj *tr)
     *dst = *tr;
 }
 
+// a deep copy (nodes and their derived segments)
 int fm_traj_copy(fm_traj *dst, const fm_traj *src, fm_error *err)
 {
     if (dst == src)
@@ -152,6 +155,7 @@ int fm_traj_copy(fm_traj *dst, const fm_traj *src, fm_error *err)
     return FM_OK;
 }
 
+// append after the last node, checked, and derive the new segment
 int fm_traj_add_node(fm_traj *tr, const fm_traj_node *nd, fm_error *err)
 {
     const char *why = node_bad(nd);
@@ -173,6 +177,7 @@ int fm_traj_add_node(fm_traj *tr, const fm_traj_node *nd, fm_error *err)
     return FM_OK;
 }
 
+// replace node i, checked, and rederive its two segments
 int fm_traj_set_node(fm_traj *tr, int i, const fm_traj_node *nd,
                      fm_error *err)
 {
@@ -200,6 +205,7 @@ int fm_traj_set_node(fm_traj *tr, int i, const fm_traj_node *nd,
     return FM_OK;
 }
 
+// at least one segment to sample
 int fm_traj_check(const fm_traj *tr, fm_error *err)
 {
     if (tr->n < 2) {
@@ -218,6 +224,7 @@ typedef struct herm {
     double b[3], d[3], dd[3];
 } herm;
 
+// the basis and its derivatives over s
 static void herm_at(double s, herm *H)
 {
     double s2 = s * s, u = 1 - s;
@@ -246,16 +253,16 @@ static void herm_eval(const herm *H, double ih, const double x0[3],
     }
 }
 
-// the segment i with t_i <= t <= t_i+1, for t inside the node times
+// the segment i with t_i <= t <= t_i+1, for t inside the node times.
+// Bisection whose step is a conditional move, not a branch: the
+// comparisons are unpredictable, and mispredictions dominated sampling.
 static int find_seg(const fm_traj *tr, double t)
 {
-    int lo = 0, hi = tr->n - 1; // t_lo <= t <= t_hi
-    while (hi - lo > 1) {
-        int mid = lo + (hi - lo) / 2;
-        if (tr->node[mid].t <= t)
-            lo = mid;
-        else
-            hi = mid;
+    int lo = 0, len = tr->n - 1; // segments lo .. lo + len - 1
+    while (len > 1) {
+        int half = len / 2;
+        lo = tr->node[lo + half].t <= t ? lo + half : lo;
+        len -= half;
     }
     return lo;
 }
@@ -313,8 +320,8 @@ void fm_traj_sample(const fm_traj *tr, double t, fm_traj_pt *o)
 
 //---- insertion ----
 
-// |x| and whether every vector of the segment's orientation cubic lies on
-// one line: then exp(-phi_m) exp(phi(s)) = exp(phi(s) - phi_m), so the
+// whether every vector of the segment's orientation cubic lies on one
+// line: then exp(-phi_m) exp(phi(s)) = exp(phi(s) - phi_m), so the
 // part after an inserted node is a cubic again in the node's own frame
 static int seg_one_axis(const fm_traj_seg *s)
 {
@@ -476,6 +483,7 @@ static int path_move(path_ctx *c, const double a[3], const fm_move *m,
     return path_node(c, *t, m->to, rest, m, err);
 }
 
+// check the inputs, then one rest node at the start and path_move for each move
 int fm_traj_from_path(fm_traj *out, const fm_path *path,
                       const double placement[6], const double R_tool[9],
                       double accel, fm_error *err)
@@ -631,6 +639,7 @@ static int read_node(fm_ydoc *d, yaml_node_t *m, int i, double t_prev,
     return 0;
 }
 
+// every node of the list, or nothing
 int fm_traj_read(fm_traj *out, fm_ydoc *d, yaml_node_t *list, fm_error *err)
 {
     if (!fm_yis_seq(list)) {
@@ -657,6 +666,7 @@ int fm_traj_read(fm_traj *out, fm_ydoc *d, yaml_node_t *list, fm_error *err)
     return FM_OK;
 }
 
+// a node file: its only key is nodes
 int fm_traj_load(fm_traj *out, const char *file, fm_error *err)
 {
     fm_ydoc d;
@@ -692,6 +702,7 @@ static void put_num(FILE *f, double x, long double scale)
     fputs(buf, f);
 }
 
+// a key and its list of numbers in file units
 static void put_vec(FILE *f, const char *key, const double *x, int n,
                     long double scale)
 {
@@ -704,6 +715,7 @@ static void put_vec(FILE *f, const char *key, const double *x, int n,
     fputs("]\n", f);
 }
 
+// the units comment and the nodes list
 void fm_traj_write(const fm_traj *tr, FILE *f)
 {
     fputs("# t s, p mm, R row-major rotation (z = tool axis), v mm/s, "
@@ -723,6 +735,7 @@ void fm_traj_write(const fm_traj *tr, FILE *f)
     }
 }
 
+// a whole node file through a temporary (base/out.h)
 int fm_traj_save(const fm_traj *tr, const char *file, fm_error *err)
 {
     fm_out o;

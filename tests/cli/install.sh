@@ -52,6 +52,12 @@ v=$("$fm" --version | head -1 | awk '{print $2}')
 # the state: every DOF of the 40-DOF model, actuated and deflected
 q=$(python3 -c 'print(",".join("%.3f" % (0.3 * ((7 * i) % 11 - 5) / 5 if i % 4 == 0 else 1e-3 * (i % 5 - 2)) for i in range(40)))')
 "$fm" eval "$model" --q "$q" --json > "$tmp/ref.json"
+# the installed executable finds its shipped models by a bare name
+(cd "$tmp" && "$fm" eval tx200 --q "$q" --json > "$tmp/bare.json") ||
+    fail "flexmill eval tx200 (a shipped model by name)"
+cmp -s "$tmp/ref.json" "$tmp/bare.json" || fail "eval tx200 differs from eval $model"
+(cd "$tmp" && "$fm" gen tx200.yaml -o "$tmp/gen" > /dev/null 2>&1) ||
+    fail "flexmill gen tx200.yaml (a shipped model by name)"
 
 # pkg-config (static: libflexmill exists only as an archive)
 cflags=$(pkg-config --cflags flexmill)
@@ -64,6 +70,12 @@ cc -std=c11 -Wall -Wextra -Werror $cflags "$src/tests/consumer/consumer.c" \
 # shellcheck disable=SC2086
 c++ -std=c++17 -Wall -Wextra -Werror $cflags "$src/tests/consumer/consumer.cpp" \
     -o "$tmp/pc_cxx" $libs || fail "C++ consumer through pkg-config"
+# every object of the archive links with what flexmill.pc lists (a stage
+# that links a library the .pc does not name fails here)
+pclibs=${libs/-lflexmill/-Wl,--whole-archive -lflexmill -Wl,--no-whole-archive}
+# shellcheck disable=SC2086
+cc -std=c11 $cflags "$src/tests/consumer/consumer.c" -o "$tmp/pc_whole" $pclibs ||
+    fail "every object of libflexmill.a with flexmill.pc's libraries ($libs)"
 
 # find_package(flexmill)
 cmake -S "$src/tests/consumer" -B "$tmp/cm" -DCMAKE_PREFIX_PATH="$prefix" \
@@ -86,7 +98,7 @@ fi
 
 # the four programs, run away from the source and build trees
 cd "$tmp"
-for exe in pc_c pc_cxx cm/consumer_c cm/consumer_cxx; do
+for exe in pc_c pc_cxx pc_whole cm/consumer_c cm/consumer_cxx cm/consumer_whole; do
     "./$exe" "$model" "$q" > "$tmp/$(basename "$exe").out" ||
         fail "$exe exited $?"
     python3 - "$tmp/ref.json" "$tmp/$(basename "$exe").out" "$exe" <<'PY'

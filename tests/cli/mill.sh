@@ -35,7 +35,7 @@ for run in a b; do
         --progress 2> "$tmp/progress.$run"
 done
 grep -q "mill: step" "$tmp/progress.a" || fail "no progress on stderr"
-for f in forces.csv workpiece.stl deviations.csv; do
+for f in forces.csv workpiece.stl workpiece.vtp deviations.csv; do
     [ -s "$tmp/a/$f" ] || fail "$f missing or empty"
     cmp -s "$tmp/a/$f" "$tmp/b/$f" || fail "$f differs between two runs"
 done

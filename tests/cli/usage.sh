@@ -30,5 +30,26 @@ for c in $cmds; do
     "$F" "$c" > /dev/null 2>&1; check "$c without arguments" 2 $?
 done
 
+# `flexmill help` is --help; `flexmill help CMD` is `CMD --help`; --version
+# names the version, the build and the same commands; docs/cli.md has a
+# row for each command
+"$F" help > "$T/help2"; check "flexmill help" 0 $?
+cmp -s "$T/help" "$T/help2" || { echo "FAIL: flexmill help differs from --help"; fails=$((fails + 1)); }
+grep -q '^build: [A-Za-z]' "$T/v" || { echo "FAIL: --version names no build"; fails=$((fails + 1)); }
+vcmds=$(sed -n 's/^commands: //p' "$T/v")
+[ "$(echo $vcmds)" = "$(echo $cmds)" ] ||
+    { echo "FAIL: --version lists '$vcmds', --help '$(echo $cmds)'"; fails=$((fails + 1)); }
+src=${FM_SOURCE_DIR:-}
+for c in $cmds; do
+    "$F" help "$c" > "$T/h1"; check "help $c" 0 $?
+    "$F" "$c" --help > "$T/h2"
+    cmp -s "$T/h1" "$T/h2" || { echo "FAIL: help $c differs from $c --help"; fails=$((fails + 1)); }
+    if [ -n "$src" ]; then
+        grep -q "^| \`$c\` |" "$src/docs/cli.md" ||
+            { echo "FAIL: docs/cli.md has no row for $c"; fails=$((fails + 1)); }
+    fi
+done
+"$F" help frobnicate > /dev/null 2>&1; check "help of an unknown command" 2 $?
+
 [ $fails -eq 0 ] && echo "usage: all checks passed"
 exit $((fails > 0))

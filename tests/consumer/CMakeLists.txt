@@ -12,5 +12,11 @@ set_target_properties(consumer_c PROPERTIES C_STANDARD 11)
 add_executable(consumer_cxx consumer.cpp)
 target_link_libraries(consumer_cxx PRIVATE flexmill::flexmill)
 set_target_properties(consumer_cxx PROPERTIES CXX_STANDARD 17)
+# every object of the archive, linked with what the package lists: a
+# dependency missing from cmake/package.cmake fails to link here
+add_executable(consumer_whole consumer.c)
+target_link_libraries(consumer_whole PRIVATE
+                      "$<LINK_LIBRARY:WHOLE_ARCHIVE,flexmill::flexmill>")
+set_target_properties(consumer_whole PROPERTIES C_STANDARD 11)
 # the shipped models, where the package says they are
 file(WRITE ${CMAKE_BINARY_DIR}/datadir.txt "${flexmill_DATADIR}\n")

@@ -1,0 +1,307 @@
+/* cmd_compensate.c: `flexmill compensate JOB.yaml -o OUTDIR`, the
+ * compensated toolpath of a robot milling job (comp/) */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/out.h"
+#include "cli/cli.h"
+#include "cli/cli_model.h"
+#include "cli/comp_out.h"
+#include "comp/comp.h"
+
+static void help(void)
+{
+    printf("usage: flexmill compensate JOB.yaml -o OUTDIR [options]\n\n"
+           "Correct the job's toolpath offline by repeated coupled "
+           "simulations (the\nflexible robot, its controller and the cut; "
+           "see `flexmill simulate`):\nmirroring, node repositioning, node "
+           "insertion, then the optimisation of\neq. 8 over the positions "
+           "and velocities of the machining nodes.  Writes,\neach "
+           "atomically:\n"
+           "  OUTDIR/nodes.yaml       the compensated nodes (a node file: "
+           "docs/trajectory.md)\n"
+           "  OUTDIR/path.nc          the compensated path as G-code (G1 "
+           "moves, stock frame)\n"
+           "  OUTDIR/trajectories.csv target and simulated TCP for the "
+           "initial, repositioned\n"
+           "                          and optimised nodes\n"
+           "  OUTDIR/summary.json     machining error per stage, nodes "
+           "added, simulations,\n"
+           "                          time per stage, settings\n"
+           "  OUTDIR/*.svg, *.png     deviation against y per stage, entry "
+           "and exit close-ups,\n"
+           "                          cost history\n"
+           "  OUTDIR/report.html      all of it, self-contained\n\n"
+           "options:\n"
+           "  -o, --out DIR          output directory (created if missing)\n"
+           "  --model FILE           robot model instead of the job's\n"
+           "  --param NAME=V         override a model parameter "
+           "(repeatable)\n"
+           "  --evaluate-on FILE     replay the result on another model "
+           "(e.g. with every\n"
+           "                         stiffness 20%% lower) and report the "
+           "gain that remains\n"
+           "  --eval-param NAME=V    parameter of the --evaluate-on model "
+           "(repeatable)\n"
+           "  --stages LIST          comma list of mirror,reposition,insert,"
+           "optimise\n"
+           "                         (default: all)\n"
+           "  --method M             lbfgs (default, the paper) or "
+           "gauss-newton\n"
+           "  --threshold UM         insertion target, max error in matter, "
+           "um (10)\n"
+           "  --max-insert N         nodes insertion may add (4)\n"
+           "  --max-reposition N     repositioning rounds (8)\n"
+           "  --max-iter N           optimisation iterations (8)\n"
+           "  --bound-pos MM         eq. 9 bounds on node positions, +- mm "
+           "(0.5)\n"
+           "  --bound-vel MMS        eq. 9 bounds on node velocities, +- "
+           "mm/s (5)\n"
+           "  --threads N            parallel simulations (default: the "
+           "cores)\n"
+           "  --chord-tol UM         path.nc: G1 moves within this of the "
+           "compensated\n"
+           "                         trajectory, um (1)\n"
+           "  --backend B            cc (default) or tcc\n"
+           "  --no-plots             skip gnuplot\n"
+           "  --progress             stage, iteration, cost and time on "
+           "stderr\n\n"
+           "exit codes: 0 success, 1 failure, 2 bad usage or input\n");
+}
+
+// a number option, strictly parsed
+static int num_opt(const char *name, const char *s, double lo, double hi,
+                   double *out)
+{
+    char *end;
+    double v = strtod(s, &end);
+    if (end == s || *end || !(v >= lo && v <= hi))
+        return cli_usage_error("compensate", "%s: '%s' is not a number in "
+                               "[%g, %g]", name, s, lo, hi);
+    *out = v;
+    return FM_OK;
+}
+
+// --stages mirror,reposition,...
+static int stages_opt(const char *s, fm_comp_cfg *c)
+{
+    static const char *const names[] = {"mirror", "reposition", "insert",
+                                        "optimise"};
+    int *on[4] = {&c->mirror, &c->reposition, &c->insert, &c->optimize};
+    for (int i = 0; i < 4; i++)
+        *on[i] = 0;
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", s);
+    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+        int k = -1;
+        for (int i = 0; i < 4; i++)
+            if (!strcmp(tok, names[i]) ||
+                (i == 3 && !strcmp(tok, "optimize")))
+                k = i;
+        if (k < 0)
+            return cli_usage_error("compensate", "--stages: unknown stage "
+                                   "'%s' (mirror, reposition, insert, "
+                                   "optimise)", tok);
+        *on[k] = 1;
+    }
+    return FM_OK;
+}
+
+// apply NAME=V overrides to param
+static int params_opt(const fm_model *m, double *param, const char **pv,
+                      int n, fm_error *err)
+{
+    for (int i = 0; i < n; i++) {
+        char name[FM_NAME_MAX], *end;
+        const char *eq = strchr(pv[i], '=');
+        int len = eq ? (int)(eq - pv[i]) : 0;
+        double v = eq ? strtod(eq + 1, &end) : 0;
+        if (!eq || len <= 0 || len >= FM_NAME_MAX || end == eq + 1 || *end) {
+            fm_error_set(err, FM_BADINPUT, "--param %s: want NAME=VALUE",
+                         pv[i]);
+            return FM_BADINPUT;
+        }
+        memcpy(name, pv[i], len);
+        name[len] = '\0';
+        int k = fm_model_param(m, name);
+        if (k < 0) {
+            fm_error_set(err, FM_BADINPUT, "--param: model '%s' has no "
+                         "parameter '%s'", m->name, name);
+            return FM_BADINPUT;
+        }
+        param[k] = v;
+    }
+    return FM_OK;
+}
+
+// the parameter vector a run of sj on m uses (defaults, then the job's)
+static double *job_params(const fm_simjob *sj, const fm_model *m,
+                          fm_error *err)
+{
+    fm_simrun r;
+    if (fm_simrun_init(&r, sj, m, NULL, err) != FM_OK)
+        return NULL;
+    double *p = malloc((m->nparam + 1) * sizeof *p);
+    if (p)
+        memcpy(p, r.param, m->nparam * sizeof *p);
+    else
+        fm_error_set(err, FM_FAIL, "out of memory");
+    fm_simrun_free(&r);
+    return p;
+}
+
+int cmd_compensate(int argc, char **argv)
+{
+    const char *job_path = NULL, *outdir = NULL, *model_path = NULL;
+    const char *backend = NULL, *eval_model = NULL;
+    const char *pv[64], *epv[64];
+    int np = 0, nep = 0, progress = 0, noplots = 0;
+    double chord_tol = 1e-6;
+    fm_comp_cfg cfg;
+    fm_comp_cfg_defaults(&cfg);
+    if (cli_wants_help(argc, argv)) {
+        help();
+        return FM_OK;
+    }
+    for (int i = 1; i < argc; i++) {
+        const char *v;
+        double x;
+        if (cli_opt(argc, argv, &i, "-o", &v) ||
+            cli_opt(argc, argv, &i, "--out", &v))
+            outdir = v;
+        else if (cli_opt(argc, argv, &i, "--model", &v))
+            model_path = v;
+        else if (cli_opt(argc, argv, &i, "--backend", &v))
+            backend = v;
+        else if (cli_opt(argc, argv, &i, "--evaluate-on", &v))
+            eval_model = v;
+        else if (cli_opt(argc, argv, &i, "--param", &v)) {
+            if (np == 64)
+                return cli_usage_error("compensate", "too many --param");
+            pv[np++] = v;
+        } else if (cli_opt(argc, argv, &i, "--eval-param", &v)) {
+            if (nep == 64)
+                return cli_usage_error("compensate", "too many --eval-param");
+            epv[nep++] = v;
+        } else if (cli_opt(argc, argv, &i, "--stages", &v)) {
+            if (stages_opt(v, &cfg))
+                return FM_BADINPUT;
+        } else if (cli_opt(argc, argv, &i, "--method", &v)) {
+            if (!strcmp(v, "lbfgs"))
+                cfg.method = FM_COMP_LBFGS;
+            else if (!strcmp(v, "gauss-newton"))
+                cfg.method = FM_COMP_GAUSS_NEWTON;
+            else
+                return cli_usage_error("compensate", "--method: lbfgs or "
+                                       "gauss-newton, not '%s'", v);
+        } else if (cli_opt(argc, argv, &i, "--threshold", &v)) {
+            if (num_opt("--threshold", v, -1e9, 1e9, &x))
+                return FM_BADINPUT;
+            cfg.threshold = x * 1e-6;
+        } else if (cli_opt(argc, argv, &i, "--max-insert", &v)) {
+            if (num_opt("--max-insert", v, 0, 100, &x))
+                return FM_BADINPUT;
+            cfg.max_insert = (int)x;
+        } else if (cli_opt(argc, argv, &i, "--max-reposition", &v)) {
+            if (num_opt("--max-reposition", v, 0, 100, &x))
+                return FM_BADINPUT;
+            cfg.max_reposition = (int)x;
+        } else if (cli_opt(argc, argv, &i, "--max-iter", &v)) {
+            if (num_opt("--max-iter", v, 0, 1000, &x))
+                return FM_BADINPUT;
+            cfg.max_iter = (int)x;
+        } else if (cli_opt(argc, argv, &i, "--bound-pos", &v)) {
+            if (num_opt("--bound-pos", v, -1e9, 1e9, &x))
+                return FM_BADINPUT;
+            cfg.bound_pos = x * 1e-3;
+        } else if (cli_opt(argc, argv, &i, "--bound-vel", &v)) {
+            if (num_opt("--bound-vel", v, -1e9, 1e9, &x))
+                return FM_BADINPUT;
+            cfg.bound_vel = x * 1e-3;
+        } else if (cli_opt(argc, argv, &i, "--threads", &v)) {
+            if (num_opt("--threads", v, 1, 64, &x))
+                return FM_BADINPUT;
+            cfg.threads = (int)x;
+        } else if (cli_opt(argc, argv, &i, "--chord-tol", &v)) {
+            if (num_opt("--chord-tol", v, 1e-3, 1e4, &x))
+                return FM_BADINPUT;
+            chord_tol = x * 1e-6;
+        } else if (!strcmp(argv[i], "--progress"))
+            progress = 1;
+        else if (!strcmp(argv[i], "--no-plots"))
+            noplots = 1;
+        else if (argv[i][0] == '-')
+            return cli_usage_error("compensate", "unknown option '%s'",
+                                   argv[i]);
+        else if (job_path)
+            return cli_usage_error("compensate", "more than one job file");
+        else
+            job_path = argv[i];
+    }
+    if (!job_path || !outdir)
+        return cli_usage_error("compensate", "need JOB.yaml and -o OUTDIR");
+    fm_error err = {0};
+    if (fm_comp_cfg_check(&cfg, &err))
+        return cli_report(&err);
+
+    static fm_simjob sj; // large: off the stack
+    if (fm_simjob_load(&sj, job_path, &err))
+        return cli_report(&err);
+    if (model_path)
+        snprintf(sj.model_file, sizeof sj.model_file, "%s", model_path);
+    fm_load_opts lo = {sj.backend, NULL, 0};
+    if (backend && cli_backend("compensate", backend, &lo.backend)) {
+        fm_simjob_free(&sj);
+        return FM_BADINPUT;
+    }
+    fm_model *m = NULL, *me = NULL;
+    double *param = NULL, *eparam = NULL;
+    fm_traj out = {0};
+    fm_comp_result res = {0};
+    fm_comp_eval eval_before, eval_after;
+    int rc = -1, have_eval = 0;
+    if (!(m = fm_model_load(sj.model_file, &lo, &err)) ||
+        !(param = job_params(&sj, m, &err)) ||
+        params_opt(m, param, pv, np, &err) || fm_mkdir_p(outdir, &err))
+        goto done;
+    cli_progress prog = {0};
+    fm_progress pr = {cli_progress_print, &prog};
+    if (fm_comp_run(&sj, m, param, &cfg, &out, &res, progress ? &pr : NULL,
+                    &err))
+        goto done;
+    if (eval_model) { // the same nodes on a model that is not the robot
+        if (!(me = fm_model_load(eval_model, &lo, &err)) ||
+            !(eparam = job_params(&sj, me, &err)) ||
+            params_opt(me, eparam, epv, nep, &err) ||
+            fm_comp_evaluate(&sj, me, eparam, &res.initial, &eval_before,
+                             &err) ||
+            fm_comp_evaluate(&sj, me, eparam, &out, &eval_after, &err))
+            goto done;
+        have_eval = 1;
+    }
+    fm_comp_outputs o = {&sj, m, param, &cfg, &res, &out, eval_model,
+                         have_eval ? &eval_before : NULL,
+                         have_eval ? &eval_after : NULL, !noplots,
+                         chord_tol};
+    if (fm_comp_write_outputs(&o, outdir, &err))
+        goto done;
+    const fm_comp_stage *s0 = &res.stage[0], *s1 = &res.stage[res.nstage - 1];
+    fprintf(stderr, "compensate: max |error| in matter %.2f -> %.2f um, RMS "
+            "%.2f -> %.2f um; %d nodes added, %ld simulations, %.1f s; "
+            "report: %s/report.html\n", s0->eval.dev_3d.max * 1e6,
+            s1->eval.dev_3d.max * 1e6, s0->eval.dev_3d.rms * 1e6,
+            s1->eval.dev_3d.rms * 1e6, res.nodes_added, res.sims, res.secs,
+            outdir);
+    rc = 0;
+done:
+    fm_traj_free(&out);
+    fm_comp_result_free(&res);
+    free(param);
+    free(eparam);
+    fm_model_free(m);
+    fm_model_free(me);
+    fm_simjob_free(&sj);
+    return rc ? cli_report(&err) : FM_OK;
+}

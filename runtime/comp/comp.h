@@ -1,0 +1,120 @@
+/* comp.h: trajectory compensation (paper sections 3 and 4).
+ *
+ * Repeated coupled simulations (sim/) correct the nodes of the path sent
+ * to the robot so that the simulated TCP follows the job's ideal path
+ * while the tool is in matter:
+ *   1. mirroring: each node moves by minus the TCP error at its time;
+ *   2. repositioning: each node that bounds a section in matter moves by
+ *      minus the mean error over its section, until the gain stalls;
+ *   3. insertion: while the largest error in matter is above a threshold,
+ *      a node is inserted where it is largest, then repositioning again;
+ *   4. optimisation of eq. 8, sum over the steps in matter of
+ *      |p_TCP - p_ideal|^2, over the positions and velocities of the
+ *      machining nodes, bounded by the log-barrier transform of eq. 9,
+ *      with NLopt's L-BFGS (the paper) or Gauss-Newton steps built from
+ *      the same finite-difference sensitivities.
+ * A stage's result is kept only if it lowers the cost: the output is
+ * never worse than the input.  Simulations of one stage run in parallel,
+ * one fm_simrun per thread; each is a pure function of the nodes.
+ */
+#ifndef FM_COMP_H
+#define FM_COMP_H
+
+#include "sim/simjob.h"
+#include "traj/traj.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum fm_comp_method { FM_COMP_LBFGS, FM_COMP_GAUSS_NEWTON };
+
+typedef struct fm_comp_cfg {
+    int mirror, reposition, insert, optimize; /* stages on (1) or off     */
+    int max_reposition;    /* repositioning iterations per round          */
+    double stall;          /* relative gain below which repositioning ends */
+    double threshold;      /* insertion: target max |error| in matter, m  */
+    int max_insert;        /* nodes insertion may add                     */
+    enum fm_comp_method method;
+    int max_iter;          /* optimisation iterations (gradients)         */
+    double bound_pos;      /* eq. 9 bounds: +- around the start, m        */
+    double bound_vel;      /* m/s                                         */
+    double fd_pos, fd_vel; /* finite-difference steps, m and m/s          */
+    double margin;         /* entry/exit nodes this far from the edge, m;
+                              0: the tool radius                          */
+    int threads;           /* parallel simulations; 0: the cores          */
+} fm_comp_cfg;
+
+void fm_comp_cfg_defaults(fm_comp_cfg *c);
+/* FM_BADINPUT and a message for a value out of range */
+int fm_comp_cfg_check(const fm_comp_cfg *c, fm_error *err);
+
+/* the machining error of one simulation */
+typedef struct fm_comp_eval {
+    double cost;           /* eq. 8, m^2                                  */
+    fm_stat dev_n, dev_3d; /* in matter                                   */
+    double surf_rms, surf_max; /* dexel surface error of the workpiece, m */
+} fm_comp_eval;
+
+typedef struct fm_comp_stage {
+    char name[16];
+    fm_comp_eval eval;     /* of the stage's result                       */
+    int nodes;
+    long sims;             /* simulations the stage ran                   */
+    double secs;
+    int accepted;          /* 0: it did not improve; its input kept       */
+} fm_comp_stage;
+
+/* one point of the cost history (Fig. 4b/7b) */
+typedef struct fm_comp_hist {
+    int stage;             /* index into fm_comp_result.stage             */
+    double cost;
+} fm_comp_hist;
+
+typedef struct fm_comp_result {
+    fm_comp_stage stage[6];/* initial, mirror, reposition, insert, optimise */
+    int nstage;
+    fm_comp_hist *hist;    /* every simulation's cost, in order (owned)    */
+    int nhist, caphist;
+    int nodes_initial, nodes_added;
+    long sims;
+    double secs;
+    fm_traj initial;       /* the nodes before compensation (owned)        */
+    fm_traj repositioned;  /* after stages 1-3 (owned)                     */
+} fm_comp_result;
+
+/* compensate sj on model m (params: nparam, e.g. fm_simrun's); out
+ * receives the compensated nodes */
+int fm_comp_run(const fm_simjob *sj, const fm_model *m, const double *param,
+                const fm_comp_cfg *cfg, fm_traj *out, fm_comp_result *res,
+                const fm_progress *progress, fm_error *err);
+void fm_comp_result_free(fm_comp_result *res);
+
+/* evaluate nodes: one simulation (what --evaluate-on replays) */
+int fm_comp_evaluate(const fm_simjob *sj, const fm_model *m,
+                     const double *param, const fm_traj *nodes,
+                     fm_comp_eval *ev, fm_error *err);
+
+/* stage 4's cost as a function of its design values, for checks
+ * (tests/test_comp.c).  Simulates nodes once to choose the variables as
+ * stage 4 does: for each node that bounds a section in matter and each
+ * task axis a, the pair (p[a], v[a]).  *nv receives their count (at most
+ * 6 nodes->n), x0 (may be NULL; room for 6 nodes->n) the nodes' values.
+ * Then eq. 8's cost at the nx points x (nx x nv, row-major) into f, in one
+ * parallel batch, and, if g, stage 4's forward-difference gradient at
+ * x[0] (steps cfg->fd_pos, fd_vel).  nx = 0: the variables only. */
+int fm_comp_cost(const fm_simjob *sj, const fm_model *m, const double *param,
+                 const fm_comp_cfg *cfg, const fm_traj *nodes, int *nv,
+                 double *x0, const double *x, int nx, double *f, double *g,
+                 fm_error *err);
+
+/* eq. 9: y = ln(x - lo) - ln(hi - x), and its inverse and derivative */
+double fm_barrier(double x, double lo, double hi);
+double fm_barrier_inv(double y, double lo, double hi);
+double fm_barrier_inv_d(double y, double lo, double hi); /* dx/dy */
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
