@@ -43,6 +43,8 @@ void fm_locale_restore(locale_t prev)
 
 char *fm_fmt_double(char buf[FM_FMT_DOUBLE_SIZE], double v)
 {
+    if (!buf)
+        return NULL;
     locale_t prev = fm_locale_c();
     for (int prec = 15; prec <= 17; prec++) {
         snprintf(buf, FM_FMT_DOUBLE_SIZE, "%.*g", prec, v);

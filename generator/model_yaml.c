@@ -17,16 +17,18 @@ int fm_mr_add_body(mreader *r, const char *name, yaml_node_t *at)
 {
     fm_topo *t = r->t;
     for (int i = 0; i < t->nbody; i++)
-        if (strcmp(t->body[i].name, name) == 0)
-            return fm_yerr(&r->doc, at, r->err, "body name '%s' is used "
-                           "twice (once made by the expansion of flexibility "
-                           "or segments)", name);
+        if (strcmp(t->body[i].name, name) == 0) {
+            fm_yerr(&r->doc, at, r->err, "body name '%s' is used twice "
+                    "(once made by the expansion of flexibility or "
+                    "segments)", name);
+            return -1; // an index: -1 is no body
+        }
     if (t->nbody == r->cap_body) {
         int cap = r->cap_body ? 2 * r->cap_body : 16;
         fm_body *nb = realloc(t->body, cap * sizeof *nb);
         if (!nb) {
             fm_error_set(r->err, FM_FAIL, "out of memory");
-            return fm_error_code(r->err);
+            return -1;
         }
         t->body = nb;
         r->cap_body = cap;
@@ -46,15 +48,17 @@ int fm_mr_add_param(mreader *r, const char *name, double value,
 {
     fm_topo *t = r->t;
     for (int i = 0; i < t->nparam; i++)
-        if (strcmp(t->param[i].name, name) == 0)
-            return fm_yerr(&r->doc, at, r->err, "parameter '%s' is defined "
-                           "twice", name);
+        if (strcmp(t->param[i].name, name) == 0) {
+            fm_yerr(&r->doc, at, r->err, "parameter '%s' is defined twice",
+                    name);
+            return -1; // an index: -1 is no parameter
+        }
     if (t->nparam == r->cap_param) {
         int cap = r->cap_param ? 2 * r->cap_param : 16;
         fm_param *np = realloc(t->param, cap * sizeof *np);
         if (!np) {
             fm_error_set(r->err, FM_FAIL, "out of memory");
-            return fm_error_code(r->err);
+            return -1;
         }
         t->param = np;
         r->cap_param = cap;

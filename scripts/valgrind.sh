@@ -16,10 +16,31 @@ export FLEXMILL_CC_MARCH=x86-64-v2
 vg=(valgrind --quiet --error-exitcode=99 --leak-check=full
     --errors-for-leak-kinds=definite,indirect --show-leak-kinds=definite,indirect)
 
-fail=0 passed=0 failed=0
+# Shorter workloads where a test offers one (valgrind runs tens of times
+# slower): the energy test integrates 0.2 s instead of 2 s, and tests that
+# read FM_VALGRIND shrink their simulations.  Nothing is skipped silently:
+# the two tests left out below are named with the reason.
+export FM_SIM_ENERGY_SECS=0.2 FM_VALGRIND=1
+# valgrind executes x87 long double as 64-bit double (a documented
+# limitation): test_se3's long-double oracle and test_traj's bit-exact
+# node-file round trip (long double unit conversion) cannot hold under it.
+# Both run natively and under ASan+UBSan in the other stages.
+skip_reason() {
+  case $1 in
+    test_se3|test_traj) echo "valgrind emulates long double as double" ;;
+  esac
+}
+
+fail=0 passed=0 failed=0 skipped=0
 for t in "$b"/tests/test_*; do
   [ -x "$t" ] || continue
   name=$(basename "$t")
+  why=$(skip_reason "$name")
+  if [ -n "$why" ]; then
+    echo "valgrind: $name not run: $why" >&2
+    skipped=$((skipped + 1))
+    continue
+  fi
   if "${vg[@]}" "$t" >/tmp/fm-valgrind-$name.log 2>&1; then
     echo "valgrind: $name clean" >&2
     passed=$((passed + 1))
@@ -45,6 +66,8 @@ run inspect models/tx200.yaml --stiffness
 run gen models/tx200.yaml -o "$tmp/gen"
 run import-urdf models/chain40.urdf -o "$tmp/chain40.yaml"
 run mill tests/data/jobs/straight.yaml -o "$tmp/mill"
+run simulate tests/data/jobs/sim_toolmass_short.yaml -o "$tmp/sim" \
+    --backend tcc --no-plots
 rm -rf "$tmp"
-echo "valgrind: $passed passed, $failed failed"
+echo "valgrind: $passed passed, $failed failed, $skipped skipped"
 exit $fail

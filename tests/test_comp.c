@@ -150,12 +150,13 @@ static void test_barrier(void **state)
     }
     // dx/dy: central differences, and the inverse of dy/dx
     for (double y = -12; y <= 12; y += 0.5) {
-        double h = 1e-5;
+        double h = 1e-4;
         double fd = (fm_barrier_inv(y + h, lo, hi) -
                      fm_barrier_inv(y - h, lo, hi)) / (2 * h);
         double d = fm_barrier_inv_d(y, lo, hi);
         assert_true(d > 0);
-        assert_close(d, fd, 1e-8, 1e-10 * w);
+        // truncation (h^2/6) x_yyy / x_y (1e-9 of d); rounding of x / 2h
+        assert_near(d, fd, 1e-8 * d + 1e-15 * w / h);
         double x = fm_barrier_inv(y, lo, hi);
         double dydx = 1 / (x - lo) + 1 / (hi - x);
         assert_close(d, 1 / dydx, 1e-9 * (1 + exp(fabs(y))), 0);

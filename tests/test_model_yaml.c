@@ -783,7 +783,7 @@ static void test_bad_inputs(void **state)
         memset(&t, 0xab, sizeof t);
         fm_error err = {0};
         int rc = fm_topo_read_yaml(path, &t, &err);
-        if (rc != -1 || err.code != FM_BADINPUT ||
+        if (rc != FM_BADINPUT || err.code != FM_BADINPUT ||
             strncmp(err.msg, head, strlen(head)) != 0 ||
             !strstr(err.msg, cases[i].what)) {
             print_error("%s: expected \"%s%s\", got rc %d code %d \"%s\"\n",

@@ -24,9 +24,11 @@ static void help(void)
            "docs/trajectory.md)\n"
            "  OUTDIR/path.nc          the compensated path as G-code (G1 "
            "moves, stock frame)\n"
-           "  OUTDIR/trajectories.csv target and simulated TCP for the "
-           "initial, repositioned\n"
-           "                          and optimised nodes\n"
+           "  OUTDIR/trajectories.csv per step: the ideal path, and the "
+           "path sent and the\n"
+           "                          simulated TCP for the initial, "
+           "repositioned and final\n"
+           "                          (optimised) nodes\n"
            "  OUTDIR/summary.json     machining error per stage, nodes "
            "added, simulations,\n"
            "                          time per stage, settings\n"
@@ -266,16 +268,19 @@ int cmd_compensate(int argc, char **argv)
         !(param = job_params(&sj, m, &err)) ||
         params_opt(m, param, pv, np, &err) || fm_mkdir_p(outdir, &err))
         goto done;
+    // the --evaluate-on model before the compensation: a bad file or
+    // parameter fails at once, not after minutes of simulations
+    if (eval_model && (!(me = fm_model_load(eval_model, &lo, &err)) ||
+                       !(eparam = job_params(&sj, me, &err)) ||
+                       params_opt(me, eparam, epv, nep, &err)))
+        goto done;
     cli_progress prog = {0};
     fm_progress pr = {cli_progress_print, &prog};
     if (fm_comp_run(&sj, m, param, &cfg, &out, &res, progress ? &pr : NULL,
                     &err))
         goto done;
     if (eval_model) { // the same nodes on a model that is not the robot
-        if (!(me = fm_model_load(eval_model, &lo, &err)) ||
-            !(eparam = job_params(&sj, me, &err)) ||
-            params_opt(me, eparam, epv, nep, &err) ||
-            fm_comp_evaluate(&sj, me, eparam, &res.initial, &eval_before,
+        if (fm_comp_evaluate(&sj, me, eparam, &res.initial, &eval_before,
                              &err) ||
             fm_comp_evaluate(&sj, me, eparam, &out, &eval_after, &err))
             goto done;
@@ -284,7 +289,7 @@ int cmd_compensate(int argc, char **argv)
     fm_comp_outputs o = {&sj, m, param, &cfg, &res, &out, eval_model,
                          have_eval ? &eval_before : NULL,
                          have_eval ? &eval_after : NULL, !noplots,
-                         chord_tol};
+                         chord_tol, me, eparam};
     if (fm_comp_write_outputs(&o, outdir, &err))
         goto done;
     const fm_comp_stage *s0 = &res.stage[0], *s1 = &res.stage[res.nstage - 1];

@@ -156,19 +156,21 @@ static void write_summary(FILE *f, const fm_simjob *sj, const fm_simrun *r,
     fm_json_done(&js);
 }
 
-// the plots, through gnuplot: SVG and PNG of the deviation and forces
-static int plots(const char *dir, fm_error *err)
+static const char *const plot_name[4] = {"deviation.svg", "forces.svg",
+                                          "deviation.png", "forces.png"};
+
+// the plots, through gnuplot, from the time series at csv: SVG and PNG of
+// the deviation and the forces, each into dir/NAME.tmp (plots_commit
+// renames them once every output is complete)
+static int plots(const char *dir, const char *csv, fm_error *err)
 {
-    static const char *const term[2][2] = {{"svg size 900,600", "svg"},
-                                           {"pngcairo size 900,600", "png"}};
-    char csv[1024], gp[8192];
-    fm_path_join(csv, sizeof csv, dir, "timeseries.csv");
+    static const char *const term[2] = {"svg size 900,600",
+                                        "pngcairo size 900,600"};
+    char gp[8192];
     for (int k = 0; k < 2; k++) {
-        char dev[1024], frc[1024], tdev[1100], tfrc[1100];
-        snprintf(dev, sizeof dev, "%s/deviation.%s", dir, term[k][1]);
-        snprintf(frc, sizeof frc, "%s/forces.%s", dir, term[k][1]);
-        snprintf(tdev, sizeof tdev, "%s.tmp", dev);
-        snprintf(tfrc, sizeof tfrc, "%s.tmp", frc);
+        char tdev[1100], tfrc[1100];
+        snprintf(tdev, sizeof tdev, "%s/%s.tmp", dir, plot_name[2 * k]);
+        snprintf(tfrc, sizeof tfrc, "%s/%s.tmp", dir, plot_name[2 * k + 1]);
         snprintf(gp, sizeof gp,
                  "set datafile separator ','\nset terminal %s\n"
                  "set output '%s'\nset grid\n"
@@ -183,7 +185,7 @@ static int plots(const char *dir, fm_error *err)
                  "plot '%s' every ::1 using 1:(column('Fx')) with lines "
                  "title 'Fx', '' every ::1 using 1:(column('Fy')) with lines "
                  "title 'Fy', '' every ::1 using 1:(column('Fz')) with lines "
-                 "title 'Fz'\n", term[k][0], tdev, csv, tfrc, csv);
+                 "title 'Fz'\n", term[k], tdev, csv, tfrc, csv);
         FILE *p = popen("gnuplot 2>&1", "w");
         if (!p) {
             fm_error_set(err, FM_FAIL, "cannot run gnuplot");
@@ -196,7 +198,20 @@ static int plots(const char *dir, fm_error *err)
                          "installed? scripts/setup.sh installs it)");
             return FM_FAIL;
         }
-        if (rename(tdev, dev) || rename(tfrc, frc)) {
+    }
+    return FM_OK;
+}
+
+// rename (commit = 1) or remove (0) the plots' temporary files
+static int plots_commit(const char *dir, int commit, fm_error *err)
+{
+    for (int i = 0; i < 4; i++) {
+        char tmp[1100], dst[1100];
+        snprintf(tmp, sizeof tmp, "%s/%s.tmp", dir, plot_name[i]);
+        snprintf(dst, sizeof dst, "%s/%s", dir, plot_name[i]);
+        if (!commit)
+            remove(tmp);
+        else if (rename(tmp, dst)) {
             fm_error_set(err, FM_FAIL, "%s: cannot write the plots", dir);
             return FM_FAIL;
         }
@@ -299,22 +314,28 @@ int cmd_simulate(int argc, char **argv)
     csv_header(&w);
     cli_progress prog = {0};
     fm_progress pr = {cli_progress_print, &prog};
-    if (fm_simrun_run(&run, csv_row, &w, progress ? &pr : NULL, &err) ||
-        fm_out_commit(&ot, &err))
+    // every output is complete before any replaces a previous one
+    if (fm_simrun_run(&run, csv_row, &w, progress ? &pr : NULL, &err))
         goto done;
+    if (fflush(ot.f)) {
+        fm_error_set(&err, FM_FAIL, "%s: write error", ot.path);
+        goto done;
+    }
     fm_stock_diff diff;
     if (fm_stock_compare(run.stock, run.ideal, &diff, NULL, &err) ||
         fm_path_join(path, sizeof path, outdir, "workpiece.stl") ||
         !(f = fm_out_open(&os, path, &err)) ||
-        fm_stock_write_stl(run.stock, f, &err) || fm_out_commit(&os, &err))
+        fm_stock_write_stl(run.stock, f, &err))
         goto done;
     if (fm_path_join(path, sizeof path, outdir, "summary.json") ||
         !(f = fm_out_open(&oj, path, &err)))
         goto done;
     write_summary(f, &sj, &run, &diff);
-    if (fm_out_commit(&oj, &err))
+    if (!noplots && plots(outdir, ot.tmp, &err))
         goto done;
-    if (!noplots && plots(outdir, &err))
+    if (fm_out_commit(&ot, &err) || fm_out_commit(&os, &err) ||
+        fm_out_commit(&oj, &err) ||
+        (!noplots && plots_commit(outdir, 1, &err)))
         goto done;
     if (progress)
         fprintf(stderr, "simulate: %.3f s simulated in %.2f s (%.2fx real "
@@ -328,6 +349,8 @@ done:
     fm_out_abort(&ot);
     fm_out_abort(&os);
     fm_out_abort(&oj);
+    if (rc && outdir)
+        plots_commit(outdir, 0, NULL);
     fm_simrun_free(&run);
     fm_traj_free(&nodes);
     fm_model_free(m);

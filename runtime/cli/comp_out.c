@@ -544,14 +544,19 @@ static void write_summary(FILE *f, const fm_comp_outputs *o,
     fm_json_int(&js, "moves", gi->moves);
     fm_json_end_obj(&js);
     if (o->eval_model) {
+        const fm_comp_eval *b = o->eval_before, *a = o->eval_after;
         fm_json_obj(&js, "evaluate_on");
         fm_json_str(&js, "model", o->eval_model);
-        json_eval(&js, "uncompensated", o->eval_before);
-        json_eval(&js, "compensated", o->eval_after);
-        fm_json_num(&js, "rms_3d_reduction",
-                    1 - o->eval_after->dev_3d.rms / o->eval_before->dev_3d.rms);
-        fm_json_num(&js, "max_3d_reduction",
-                    1 - o->eval_after->dev_3d.max / o->eval_before->dev_3d.max);
+        if (o->eval_m && o->eval_param) {
+            fm_json_obj(&js, "parameters");
+            for (int i = 0; i < o->eval_m->nparam; i++)
+                fm_json_num(&js, o->eval_m->param_name[i], o->eval_param[i]);
+            fm_json_end_obj(&js);
+        }
+        json_eval(&js, "uncompensated", b);
+        json_eval(&js, "compensated", a);
+        fm_json_num(&js, "rms_3d_reduction", 1 - a->dev_3d.rms / b->dev_3d.rms);
+        fm_json_num(&js, "max_3d_reduction", 1 - a->dev_3d.max / b->dev_3d.max);
         fm_json_end_obj(&js);
     }
     fm_json_obj(&js, "settings");
@@ -607,7 +612,8 @@ static long along(const run3 *w, long k, double len, int dir)
 {
     double acc = 0;
     for (long i = k; i + dir >= 0 && i + dir < w->n; i += dir) {
-        const double *a = w->v + i * NREC + 2, *b = w->v + (i + dir) * NREC + 2;
+        const double *a = w->v + i * NREC + 2;
+        const double *b = w->v + (i + dir) * NREC + 2;
         double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
         acc += fm_v3_norm(d);
         if (acc >= len)
@@ -754,8 +760,8 @@ static void gp_deviation(FILE *f, long nrows, const cut_span *c,
 // cost against the simulation index (Fig. 4b/7b)
 static void gp_cost(FILE *f, const fm_comp_result *r)
 {
-    fputs("reset\nset grid\nset logscale y\nset key outside bottom center "
-          "horizontal\nset xlabel 'simulation'\n"
+    fputs("reset\nset grid\nset logscale y\nset key inside top right "
+          "vertical box opaque\nset xlabel 'simulation'\n"
           "set ylabel 'cost, eq. 8 (mm^2)'\n"
           "set title 'eq. 8 of every simulation, by stage'\n", f);
     for (int s = 0; s < r->nstage; s++) {
@@ -773,12 +779,15 @@ static void gp_cost(FILE *f, const fm_comp_result *r)
         if (isfinite(best))
             fprintf(f, "%d %.9g\n", i + 1, best * 1e6);
     }
+    if (isfinite(best)) // so that the last drop shows
+        fprintf(f, "%.1f %.9g\n", r->nhist + 0.5, best * 1e6);
     fputs("EOD\n", f);
     for (int i = 0; i < r->nhist; i++)
         if (!strcmp(r->stage[r->hist[i].stage].name, "optimise")) {
             fprintf(f, "set arrow 1 from %.1f, graph 0 to %.1f, graph 1 "
                     "nohead lw 2 lc rgb 'black'\nset label 1 'repositioning "
-                    "| optimisation' at %.1f, graph 0.95 center front\n",
+                    "| optimisation' at %.1f, graph 0.95 center front "
+                    "boxed\nset style textbox opaque noborder\n",
                     i + 0.5, i + 0.5, i + 0.5);
             break;
         }
@@ -790,7 +799,7 @@ static void gp_cost(FILE *f, const fm_comp_result *r)
             any |= r->hist[i].stage == s && r->hist[i].cost > 0;
         if (!any)
             continue;
-        fprintf(f, "%s$S%d using 1:2 with points pt 7 ps 0.6 lc rgb '%s' "
+        fprintf(f, "%s$S%d using 1:2 with points pt 7 ps 1 lc rgb '%s' "
                 "title '%s'", first ? "" : ", ", s,
                 stage_color(r->stage[s].name), r->stage[s].name);
         first = 0;
@@ -902,7 +911,8 @@ static void html_str(FILE *f, const char *s)
 
 /* a gnuplot SVG as markup inside the page: from its <svg> on, its ids
  * prefixed with pN (the page holds several SVGs, each defining the same
- * ids) */
+ * ids) and made unique within it (gnuplot repeats some: a key drawn
+ * twice) */
 static int inline_svg(FILE *out, const char *path, int n, fm_error *err)
 {
     FILE *f = fopen(path, "rb");
@@ -922,20 +932,52 @@ static int inline_svg(FILE *out, const char *path, int n, fm_error *err)
     fclose(f);
     static const char *const pat[] = {"id='", "id=\"", "href='#", "href=\"#",
                                       "url(#"};
+    const int npat = sizeof pat / sizeof pat[0];
+    const char **seen = NULL; // ids defined so far (pointers into buf)
+    size_t *seen_len = NULL;
+    int nseen = 0, capseen = 0;
     const char *s = strstr(buf, "<svg");
     for (s = s ? s : buf; *s;) {
-        size_t k = 0, m = 0;
-        for (; k < sizeof pat / sizeof pat[0]; k++)
+        int k = 0;
+        size_t m = 0;
+        for (; k < npat; k++)
             if (!strncmp(s, pat[k], m = strlen(pat[k])))
                 break;
-        if (k < sizeof pat / sizeof pat[0]) {
-            fwrite(s, 1, m, out);
-            fprintf(out, "p%d", n);
-            s += m;
-        } else {
+        if (k == npat) {
             fputc(*s++, out);
+            continue;
         }
+        fwrite(s, 1, m, out);
+        fprintf(out, "p%d", n);
+        s += m;
+        if (k >= 2)
+            continue;
+        // a definition: the id up to its closing quote
+        char q = pat[k][3];
+        size_t l = strcspn(s, q == '\'' ? "'" : "\"");
+        int dup = 0;
+        for (int i = 0; i < nseen; i++)
+            dup += seen_len[i] == l && !strncmp(seen[i], s, l);
+        fwrite(s, 1, l, out);
+        if (dup)
+            fprintf(out, "_%d", dup + 1);
+        s += l;
+        if (nseen == capseen) {
+            int cap = capseen ? 2 * capseen : 64;
+            const char **a = realloc(seen, cap * sizeof *a);
+            if (a)
+                seen = a;
+            size_t *b = realloc(seen_len, cap * sizeof *b);
+            if (b)
+                seen_len = b;
+            if (!a || !b)
+                continue; // only the uniqueness of later ids suffers
+            capseen = cap;
+        }
+        seen[nseen] = s - l, seen_len[nseen++] = l;
     }
+    free(seen);
+    free(seen_len);
     free(buf);
     return FM_OK;
 }
@@ -955,6 +997,16 @@ static const char *const eval_head =
     "<th>cost, eq. 8 (mm²)</th><th>3D max</th><th>3D RMS</th>"
     "<th>3D mean</th><th>normal max |·|</th><th>normal RMS</th>"
     "<th>normal mean</th><th>surface RMS</th><th>surface max |·|</th>";
+
+// NAME = value, ... of a parameter vector
+static void html_params(FILE *f, const fm_model *m, const double *p)
+{
+    for (int i = 0; i < m->nparam; i++) {
+        fprintf(f, "%s", i ? ", " : "");
+        html_str(f, m->param_name[i]);
+        fprintf(f, " = %.6g", p[i]);
+    }
+}
 
 // 1 - b / a as a percentage
 static double gain(double a, double b)
@@ -1034,7 +1086,8 @@ static int write_report(FILE *f, const fm_comp_outputs *o,
               "<p>The initial and the compensated nodes replayed on <code>",
               f);
         html_str(f, o->eval_model);
-        fprintf(f, "</code>: a model that is not the one compensated for.  "
+        fprintf(f, "</code> (its parameters are under Settings): a model "
+                "that is not the one compensated for.  "
                 "%.1f%% of the max and %.1f%% of the RMS 3D error in matter "
                 "are removed there (%.1f%% and %.1f%% on the model "
                 "itself).</p>\n<table>\n<tr><th>nodes</th>",
@@ -1110,12 +1163,14 @@ static int write_report(FILE *f, const fm_comp_outputs *o,
             cfg->threads ? "as set" : "one per core", gi->tol * 1e6, gi->dt,
             gi->moves);
     fputs("<tr><td>model parameters</td><td>", f);
-    for (int i = 0; i < o->m->nparam; i++) {
-        fprintf(f, "%s", i ? ", " : "");
-        html_str(f, o->m->param_name[i]);
-        fprintf(f, " = %.6g", o->param[i]);
+    html_params(f, o->m, o->param);
+    fputs("</td></tr>\n", f);
+    if (o->eval_m && o->eval_param) {
+        fputs("<tr><td><code>--evaluate-on</code> parameters</td><td>", f);
+        html_params(f, o->eval_m, o->eval_param);
+        fputs("</td></tr>\n", f);
     }
-    fputs("</td></tr>\n</table>\n", f);
+    fputs("</table>\n", f);
     fputs("<h2>Files</h2>\n<ul>\n"
           "<li><a href=\"nodes.yaml\">nodes.yaml</a>: the compensated nodes "
           "(base frame; docs/trajectory.md)</li>\n"

@@ -16,6 +16,8 @@ typedef struct fm_comp_outputs {
     const fm_comp_eval *eval_before, *eval_after; /* on that model      */
     int plots;
     double chord_tol;              /* path.nc: m; 0: 1 um               */
+    const fm_model *eval_m;        /* the --evaluate-on model, or NULL  */
+    const double *eval_param;      /* and its parameters                */
 } fm_comp_outputs;
 
 /* write every output into dir: each under a temporary name first, all

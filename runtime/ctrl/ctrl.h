@@ -47,6 +47,7 @@ typedef struct fm_ik {
     double tol;        /* position error that ends Newton, m (rad)   */
     int maxit;
     double rcond_min;  /* below: near-singular, an error              */
+    double anorm;      /* 1-norm of the last task Jacobian            */
     long newton;       /* iterations so far (statistics)              */
 } fm_ik;
 
@@ -57,10 +58,20 @@ int fm_ik_init(fm_ik *ik, const fm_model *m, const fm_task *task,
 void fm_ik_free(fm_ik *ik);
 
 /* joint targets for a Cartesian target at time t (t only labels errors):
- * unreachable targets (no convergence), near-singular Jacobians and joint
- * limits are errors naming t */
+ * unreachable targets (no convergence) and singular Jacobians are errors
+ * naming t; fm_ik_check adds near-singularity and joint limits */
 int fm_ik_solve(fm_ik *ik, const fm_target *x, double t, double *q,
                 double *qd, double *qdd, fm_error *err);
+
+/* the checks of the last solution (qd: its joint rates), cheap enough for
+ * every accepted step but not for every residual: the condition of the
+ * task Jacobian (its LU is kept), the joint position and velocity limits;
+ * errors (FM_BADINPUT: the path asks what the robot cannot do) name t */
+int fm_ik_check(fm_ik *ik, const double *qd, double t, fm_error *err);
+
+/* the joint rate (rad/s or m/s) fm_ik_check refuses when the model gives
+ * no velocity limit: far beyond any robot drive */
+#define FM_IK_QD_GUARD 50.0
 
 /* the orientation error log(R_t R^T) as a rotation vector (base frame) and
  * the position error, into e[6] = [p_t - p ; rot] */

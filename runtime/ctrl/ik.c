@@ -104,7 +104,7 @@ int fm_ik_solve(fm_ik *ik, const fm_target *x, double t, double *q,
     double *pose = ik->buf + OFF_POSE, *J = ik->buf + OFF_J;
     double *Jdqd = J + 6 * n, *A = Jdqd + 6, *e = A + n * n, *wk = e + 6;
     double *kw = wk + 4 * n;
-    int *piv = ik->piv, *iwk = ik->piv + n;
+    int *piv = ik->piv;
     double err_max = INFINITY;
     int it;
     for (it = 0; it <= ik->maxit; it++) {
@@ -128,28 +128,20 @@ int fm_ik_solve(fm_ik *ik, const fm_target *x, double t, double *q,
         ik->newton++;
     }
     if (info != 0 || it > ik->maxit || !isfinite(err_max)) {
-        fm_error_set(err, FM_FAIL,
+        fm_error_set(err, FM_BADINPUT,
                      "t = %.6f s: inverse kinematics failed (%s, error %.3g) "
                      "at target (%.6g, %.6g, %.6g) m: unreachable or "
                      "singular", t, info ? "singular Jacobian" :
                      "no convergence", err_max, x->p[0], x->p[1], x->p[2]);
-        return FM_FAIL;
+        return FM_BADINPUT;
     }
-    // near-singular: the joint rates of a small Cartesian error explode
-    double anorm = 0, rcond;
-    for (int c = 0; c < n; c++) { // 1-norm: the largest column sum
+    // the 1-norm of the task Jacobian, for fm_ik_check's condition number
+    ik->anorm = 0;
+    for (int c = 0; c < n; c++) {
         double s = 0;
         for (int r = 0; r < n; r++)
             s += fabs(J[ik->task.row[r] * n + c]);
-        anorm = fmax(anorm, s);
-    }
-    dgecon_("1", &n, A, &n, &anorm, &rcond, wk, iwk, &info);
-    if (rcond < ik->rcond_min) {
-        fm_error_set(err, FM_FAIL,
-                     "t = %.6f s: the Jacobian is near-singular (reciprocal "
-                     "condition %.2g) at target (%.6g, %.6g, %.6g) m",
-                     t, rcond, x->p[0], x->p[1], x->p[2]);
-        return FM_FAIL;
+        ik->anorm = fmax(ik->anorm, s);
     }
     // qd = J_s^-1 v_s, qdd = J_s^-1 (a_s - (Jdot qd)_s)
     double v6[6], a6[6];
@@ -165,5 +157,45 @@ int fm_ik_solve(fm_ik *ik, const fm_target *x, double t, double *q,
     task_vec(ik, a6, qdd);
     dgetrs_("N", &n, &one, A, &n, piv, qdd, &n, &info);
     memcpy(q, ik->q, n * sizeof *q);
+    return FM_OK;
+}
+
+int fm_ik_check(fm_ik *ik, const double *qd, double t, fm_error *err)
+{
+    const fm_model *m = ik->m;
+    int n = m->nact, info = 0;
+    double *A = ik->buf + OFF_J + 6 * n + 6, *wk = A + n * n + 6, rcond;
+    // near-singular: the joint rates of a small Cartesian error explode
+    dgecon_("1", &n, A, &n, &ik->anorm, &rcond, wk, ik->piv + n, &info);
+    if (info != 0 || rcond < ik->rcond_min) {
+        fm_error_set(err, FM_BADINPUT,
+                     "t = %.6f s: the Jacobian is near-singular (reciprocal "
+                     "condition %.2g): the path passes close to a singular "
+                     "configuration of the robot", t, rcond);
+        return FM_BADINPUT;
+    }
+    // joint limits, where the model states them (+-inf otherwise); without
+    // a velocity limit, FM_IK_QD_GUARD: joint rates no drive reaches, the
+    // sign of a path that runs into a singularity
+    for (int i = 0; i < n; i++) {
+        int d = m->act_dof[i];
+        double q = ik->q[i];
+        double vmax = m->qd_max && isfinite(m->qd_max[d]) ? m->qd_max[d]
+                                                          : FM_IK_QD_GUARD;
+        if (m->q_lo && m->q_hi && (q < m->q_lo[d] || q > m->q_hi[d])) {
+            fm_error_set(err, FM_BADINPUT,
+                         "t = %.6f s: joint '%s' at %.6g leaves its limits "
+                         "[%.6g, %.6g]", t, m->dof_name[d], q, m->q_lo[d],
+                         m->q_hi[d]);
+            return FM_BADINPUT;
+        }
+        if (fabs(qd[i]) > vmax) {
+            fm_error_set(err, FM_BADINPUT,
+                         "t = %.6f s: joint '%s' would have to move at %.3g "
+                         "(limit %.3g): the path runs into a singularity or "
+                         "out of reach", t, m->dof_name[d], qd[i], vmax);
+            return FM_BADINPUT;
+        }
+    }
     return FM_OK;
 }

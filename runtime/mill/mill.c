@@ -269,6 +269,17 @@ size_t fm_mill_bytes(const fm_mill *m)
 
 //---- chip memory ----
 
+// floor of a memory-angle coordinate: a conversion, not libm's general
+// rounding, which took a third of chip_read and chip_write (exact: below
+// 2^52 the conversion truncates an exact value; beyond, or NaN, floor)
+static inline double floor_bin(double x)
+{
+    if (!(fabs(x) < 4503599627370496.0))
+        return floor(x);
+    double t = (double)(long long)x;
+    return t > x ? t - 1 : t;
+}
+
 // the reference frame of the memory angles: the tool frame at the first
 // step (theta' = dir * geometric angle, so it grows with the rotation)
 static void set_reference(fm_mill *m, const double *xt, const double *yt)
@@ -311,7 +322,7 @@ static const double *cell_view(const fm_mill *m, const chipcell *c,
 static int chip_read(const fm_mill *m, const chipcell *row, double th,
                      double phi, double c[3])
 {
-    double x = th / (2 * M_PI) * m->bins, fl = floor(x), f = x - fl;
+    double x = th / (2 * M_PI) * m->bins, fl = floor_bin(x), f = x - fl;
     long b = (long)fl % m->bins;
     b += b < 0 ? m->bins : 0;
     const double *v[4];
@@ -363,7 +374,7 @@ static void chip_write(const fm_mill *m, chipcell *row, double th0,
     double x0 = th0 * scale, x1 = th1 * scale;
     if (!(x1 > x0))
         return;
-    double first = floor(x0) + 1, last = floor(x1);
+    double first = floor_bin(x0) + 1, last = floor_bin(x1);
     if (last - first >= m->bins)
         first = last - m->bins + 1;
     for (double x = first; x <= last; x += 1) {

@@ -234,6 +234,83 @@ static int unit_lam(double *l)
     return 1;
 }
 
+/* 1 if the point at s on the ray, with the cylinder moved by lam D, lies
+ * inside the side (by more than rounding) */
+static int inside_side(const sweep *w, const rayc *rc, double s, double lam)
+{
+    double g[3];
+    axpy3(g, rc->cp, -lam, w->Dp);
+    axpy3(g, g, s, w->ep);
+    return dot3(g, g) < w->r2 * (1 - 1e-12);
+}
+
+/* the interval of the ray in the sweep where each end is decided by one
+ * boundary alone, the common case; 0 leaves it to the general search.
+ * A ray within 84 deg of the axis: its ends on the end planes at lambda
+ * 0 or 1 (s is linear in lambda there), if those points lie inside the
+ * side.  A ray more than 6 deg off the axis: its ends on the side, where
+ * s = m +- half with m +- half concave (convex) in lambda, so at lambda
+ * 0 or 1 when the slope there points that way, if those points lie
+ * between the end planes.  Either point lies in R and nothing in R goes
+ * further, so it is the end ray_sweep finds (up to rounding: it is the
+ * same expression as slice's at that lambda) */
+static int sweep_ends(const sweep *w, const rayc *rc, double *s0,
+                      double *s1)
+{
+    if (w->slab_s && fabs(w->wa) >= 0.1) {
+        int up = w->Dw / w->wa >= 0; /* s grows with lambda */
+        double ll = up ? 0 : 1, lh = up ? 1 : 0;
+        double bl = -rc->cw + ll * w->Dw, bh = -rc->cw + lh * w->Dw;
+        double lo = w->wa > 0 ? bl / w->wa : (w->len + bl) / w->wa;
+        double hi = w->wa > 0 ? (w->len + bh) / w->wa : bh / w->wa;
+        // a motion across the axis leaves s the same at either lambda:
+        // either point inside will do
+        int il = inside_side(w, rc, lo, ll) ||
+                 (w->Dw == 0 && inside_side(w, rc, lo, 1 - ll));
+        int ih = inside_side(w, rc, hi, lh) ||
+                 (w->Dw == 0 && inside_side(w, rc, hi, 1 - lh));
+        if (il && ih) {
+            *s0 = lo;
+            *s1 = hi;
+            return 1;
+        }
+    }
+    if (w->par || w->A < 0.01)
+        return 0;
+    // m, half and the slopes of m +- half (times A half) at lambda 0, 1
+    double m[2], half[2], dhi[2], dlo[2];
+    double eD = dot3(w->ep, w->Dp);
+    for (int k = 0; k < 2; k++) {
+        double g[3], gp[3];
+        axpy3(g, rc->cp, -(double)k, w->Dp);
+        m[k] = -dot3(g, w->ep) / w->A;
+        axpy3(gp, g, m[k], w->ep);
+        double h2 = w->r2 - dot3(gp, gp);
+        if (!(h2 > 0))
+            return 0;
+        half[k] = sqrt(h2 / w->A);
+        double gD = dot3(gp, w->Dpp);
+        dhi[k] = eD * half[k] + gD;
+        dlo[k] = eD * half[k] - gD;
+    }
+    int kh = dhi[1] >= 0 ? 1 : dhi[0] <= 0 ? 0 : -1;
+    int kl = dlo[0] >= 0 ? 0 : dlo[1] <= 0 ? 1 : -1;
+    if (kh < 0 || kl < 0)
+        return 0;
+    double hi = m[kh] + half[kh], lo = m[kl] - half[kl];
+    // both points between the end planes
+    double th = rc->cw - kh * w->Dw, tl = rc->cw - kl * w->Dw;
+    if (w->slab_s) {
+        th += hi * w->wa;
+        tl += lo * w->wa;
+    }
+    if (!(th >= 0 && th <= w->len && tl >= 0 && tl <= w->len))
+        return 0;
+    *s0 = lo;
+    *s1 = hi;
+    return 1;
+}
+
 /* the exact interval [*s0, *s1] of the ray inside the swept solid; 0 if
  * the ray misses it.  Points of the region's boundary that are known to
  * lie on the side (a vertex with an end plane, an s extreme of the conic)
@@ -264,6 +341,9 @@ static int ray_sweep(const sweep *w, const double o[3], double *s0,
         *s1 = u1 - ce;
         return 1;
     }
+
+    if (sweep_ends(w, &rc, s0, s1))
+        return 1;
 
     double lam[8];
     int nl = 0;
@@ -528,50 +608,65 @@ static void piece_bound(const fm_stock *s, const piece *p, int a, int u,
     (void)s;
 }
 
-/* the bound [*lo, *hi] of the piece's interval on the ray at (ou, ov); 0
- * if the ray surely misses the piece */
-static int bound_ray(const pbound *b, double ou, double ov, double *lo,
-                     double *hi)
+/* a piece's bound on the rays of one row (ov fixed): what depends on the
+ * ray is affine in ou */
+typedef struct rowbound {
+    const pbound *b;
+    int ju0, ju1;   /* the piece's rays in this row */
+    int j;          /* the piece */
+    double cw, s0, s1, q, m; /* cw, the slab's ends, q, m0 at ou = 0 */
+    double gc, gs, gq, gm;   /* and their slopes along ou */
+} rowbound;
+
+/* the row constants of bound b at ov */
+static void row_bound(const pbound *b, double ov, rowbound *rb)
 {
-    double l = b->alo, h = b->ahi;
-    double cw = b->cu * ou + b->cv * ov - b->c0;
+    rb->b = b;
+    rb->cw = b->cv * ov - b->c0;
+    rb->gc = b->cu;
     if (b->slab) {
-        double s0 = (b->k0 - cw) * b->iwa, s1 = (b->k1 - cw) * b->iwa;
-        l = max2(l, min2(s0, s1));
-        h = min2(h, max2(s0, s1));
-    } else if (b->tcheck && (cw < b->t0 || cw > b->t1)) {
-        return 0;
+        double s0 = (b->k0 - rb->cw) * b->iwa, s1 = (b->k1 - rb->cw) * b->iwa;
+        rb->s0 = min2(s0, s1);
+        rb->s1 = max2(s0, s1);
+        rb->gs = -b->cu * b->iwa;
     }
     if (b->side) {
-        double q = b->nu * ou + b->nv * ov - b->q0, q2 = q - b->q1;
+        rb->q = b->nv * ov - b->q0;
+        rb->gq = b->nu;
+        rb->m = (b->Pa + b->wa * rb->cw) * b->iA;
+        rb->gm = b->wa * b->cu * b->iA;
+    }
+}
+
+/* the bound [*lo, *hi] of the piece's interval on the ray at ou of the
+ * row; 0 if the ray surely misses the piece */
+static int bound_ray(const rowbound *rb, double ou, double *lo, double *hi)
+{
+    const pbound *b = rb->b;
+    double l = b->alo, h = b->ahi;
+    if (b->slab) {
+        double x = rb->gs * ou;
+        l = max2(l, rb->s0 + x);
+        h = min2(h, rb->s1 + x);
+    } else if (b->tcheck) {
+        double cw = rb->cw + rb->gc * ou;
+        if (cw < b->t0 || cw > b->t1)
+            return 0;
+    }
+    if (b->side) {
+        double q = rb->q + rb->gq * ou, q2 = q - b->q1;
         double d = (q > 0) != (q2 > 0) ? 0 : min2(fabs(q), fabs(q2));
         double d2 = d * d;
         if (d2 > b->rt2)
             return 0;
         double H = sqrt((b->rt2 - d2) * b->iA) + b->mside;
-        double m0 = (b->Pa + b->wa * cw) * b->iA, m1 = m0 + b->dm;
+        double m0 = rb->m + rb->gm * ou, m1 = m0 + b->dm;
         l = max2(l, min2(m0, m1) - H);
         h = min2(h, max2(m0, m1) + H);
     }
     *lo = l;
     *hi = h;
     return h >= l;
-}
-
-/* length of the ray's material inside (x0, x1) beyond the margin ray_has
- * allows; 0 if none */
-static double ray_overlap(const fm_ray *r, double x0, double x1)
-{
-    const double *v = fm_ray_cv(r);
-    double len = 0;
-    x0 += 2 * FM_STOCK_EPS;
-    x1 -= 2 * FM_STOCK_EPS;
-    for (int m = 0; m < r->n; m++) {
-        double d = min2(v[2 * m + 1], x1) - max2(v[2 * m], x0);
-        if (d > 0)
-            len += d;
-    }
-    return len;
 }
 
 /* the pieces' sweeps, ray by ray, in one family */
@@ -597,7 +692,8 @@ static void cut_family(fm_stock *s, piece *pc, int n, int a)
     for (int iv = V0; iv <= V1; iv++) {
         o[v] = s->c[v][iv];
         // the pieces in this row, their rays, and the row's extent
-        int act[FM_CUT_BATCH], ju0[FM_CUT_BATCH], ju1[FM_CUT_BATCH], na = 0;
+        rowbound rb[FM_CUT_BATCH];
+        int na = 0;
         int U0 = s->n[u], U1 = -1;
         double alo = INFINITY, ahi = -INFINITY;
         for (int j = 0; j < np; j++) {
@@ -620,9 +716,10 @@ static void cut_family(fm_stock *s, piece *pc, int n, int a)
                 if (j1 < j0)
                     continue;
             }
-            act[na] = j;
-            ju0[na] = j0;
-            ju1[na++] = j1;
+            row_bound(b, o[v], &rb[na]);
+            rb[na].j = j;
+            rb[na].ju0 = j0;
+            rb[na++].ju1 = j1;
             U0 = j0 < U0 ? j0 : U0;
             U1 = j1 > U1 ? j1 : U1;
             alo = min2(alo, b->alo);
@@ -635,41 +732,57 @@ static void cut_family(fm_stock *s, piece *pc, int n, int a)
             if (!ray_has(rd, alo, ahi))
                 continue;
             o[u] = s->c[u][iu];
-            // the pieces whose bound still meets material here
-            int cj[FM_CUT_BATCH], nc = 0;
+            // the pieces whose bound still meets material here, the
+            // bound clipped to the ray's material
+            const double *mv = fm_ray_cv(rd);
+            double mlo = mv[0], mhi = mv[2 * rd->n - 1];
+            int cj[FM_CUT_BATCH], nc = 0, best = -1;
             double clo[FM_CUT_BATCH], chi[FM_CUT_BATCH];
             for (int q = 0; q < na; q++) {
-                if (iu < ju0[q] || iu > ju1[q])
+                if (iu < rb[q].ju0 || iu > rb[q].ju1)
                     continue;
-                int j = act[q];
-                if (bound_ray(&pb[j], o[u], o[v], &clo[nc], &chi[nc]) &&
-                    ray_has(rd, clo[nc], chi[nc]))
-                    cj[nc++] = j;
-            }
-            // deepest first: each exact cut leaves less for the others
-            fm_ray *ray = NULL;
-            while (nc > 0) {
-                int best = -1;
-                double most = 0;
-                for (int c = 0; c < nc; c++) {
-                    double l = ray_overlap(rd, clo[c], chi[c]);
-                    if (l > most || (best < 0 && l > 0)) {
-                        most = l;
-                        best = c;
-                    }
+                double l, h;
+                if (!bound_ray(&rb[q], o[u], &l, &h))
+                    continue;
+                l = max2(l, mlo);
+                h = min2(h, mhi);
+                if (h - l > 4 * FM_STOCK_EPS &&
+                    (rd->n == 1 || ray_has(rd, l, h))) {
+                    if (best < 0 || h - l > chi[best] - clo[best])
+                        best = nc;
+                    clo[nc] = l;
+                    chi[nc] = h;
+                    cj[nc++] = rb[q].j;
                 }
-                if (best < 0)
-                    break;
+            }
+            // the one reaching furthest into the material first: what it
+            // cuts, the others' bounds mostly lie in
+            fm_ray *ray = NULL;
+            while (best >= 0) {
                 double s0, s1;
-                if (ray_sweep(&pc[idx[cj[best]]].sw, o, &s0, &s1) &&
-                    (ray || (ray = fm_fam_ray_w(s, f, row + iu)))) {
+                int cut = ray_sweep(&pc[idx[cj[best]]].sw, o, &s0, &s1) &&
+                          (ray || (ray = fm_fam_ray_w(s, f, row + iu)));
+                if (cut) {
                     fm_ray_subtract(s, ray, s0, s1);
                     rd = ray;
+                    s0 -= 2 * FM_STOCK_EPS;
+                    s1 += 2 * FM_STOCK_EPS;
                 }
-                nc--;
-                cj[best] = cj[nc];
-                clo[best] = clo[nc];
-                chi[best] = chi[nc];
+                // drop it and those with no material left in their bound;
+                // the next of the rest
+                int m = 0, next = -1;
+                for (int c = 0; c < nc; c++) {
+                    if (c == best || (cut && clo[c] >= s0 && chi[c] <= s1) ||
+                        (cut && !ray_has(rd, clo[c], chi[c])))
+                        continue;
+                    if (next < 0 || chi[c] - clo[c] > chi[next] - clo[next])
+                        next = m;
+                    clo[m] = clo[c];
+                    chi[m] = chi[c];
+                    cj[m++] = cj[c];
+                }
+                nc = m;
+                best = next;
             }
         }
     }

@@ -45,7 +45,8 @@ struct fm_sim {
     double *Q, *Q0, *Q1;   /* n: the applied wrench's generalized force,
                               that of the last two accepted steps        */
     double *Ks, *Ds;       /* n n: -dF_spring/dq, -dF_spring/dqd         */
-    double *S, *Mf, *Df;   /* nf nf: Newton matrix factor, M_ff, D_ff    */
+    double *S, *Mf, *Df;   /* nf nf: the factor in use, M_ff, D_ff       */
+    double *Sk[2];         /* nf nf: two factors, for two values of cj   */
     double *J, *work, *tmp;
     /* controller */
     fm_ik ik;
@@ -60,7 +61,10 @@ struct fm_sim {
     void *ida;
     N_Vector y, yp, atol;
     SUNLinearSolver ls;
-    double cj;             /* cj of the factored Newton matrix            */
+    double cj;             /* cj of the factor in use                     */
+    double cjk[2];         /* cj of each factor (0: none)                 */
+    long usek[2];          /* solves with each factor since it was made   */
+    int slot;              /* the factor in use                           */
     /* milling */
     fm_mill *mill;
     double R_pl[9], t_pl[3];
@@ -236,15 +240,8 @@ static SUNLinearSolver_Type ls_type(SUNLinearSolver ls)
     return SUNLINEARSOLVER_MATRIX_EMBEDDED;
 }
 
-// factor cj^2 M + cj D + K at IDA's current state.  IDA does not call a
-// matrix-embedded solver's setup, so the solve calls this when cj has
-// drifted from the factored one by more than a factor 2, which also
-// follows every step-size cut after a convergence failure.  (IDA's own
-// threshold for matrix-based solvers is 25%; wider here because a step
-// changes its size around each discontinuity of the target and a
-// refactorization costs ten solves, while a stale matrix costs at most a
-// Newton iteration more)
-static int ls_setup(fm_sim *s, double cj)
+// factor cj^2 M + cj D + K at IDA's current state into slot k
+static int ls_setup(fm_sim *s, double cj, int k)
 {
     double t0 = fm_now(), t;
     N_Vector ycur;
@@ -256,6 +253,7 @@ static int ls_setup(fm_sim *s, double cj)
     int n = s->n, nf = s->nf, info = 0;
     s->k->fn[FM_MASS](s->q, NULL, s->c.param, s->Mh, s->work);
     double *Kf = s->tmp;
+    s->S = s->Sk[k];
     stiff_blocks(s, Kf, s->Df);
     for (int i = 0; i < nf; i++)
         for (int j = 0; j < nf; j++) {
@@ -265,10 +263,39 @@ static int ls_setup(fm_sim *s, double cj)
                                Kf[i * nf + j];
         }
     dpotrf_("L", &nf, s->S, &nf, &info);
-    s->cj = cj;
+    s->cj = s->cjk[k] = info == 0 ? cj : 0;
+    s->usek[k] = 0;
+    s->slot = k;
     s->st.lsetups++;
     s->st.secs_ls += fm_now() - t0;
     return info == 0 ? 0 : 1; // not SPD: recoverable, IDA cuts the step
+}
+
+// Choose the factor for IDA's current cj.  IDA does not call a
+// matrix-embedded solver's setup, so this refactors when no factor is
+// within a factor 2 of cj (which also follows every step cut after a
+// convergence failure) or the one that is has served FM_LS_MAX_USE
+// solves (M changes along the path).  Two factors are kept because a step
+// that ends short of an accepted time (IDA's tstop) makes cj alternate
+// between two values; IDA's own threshold for matrix-based solvers is
+// 25%, wider here because a stale matrix costs at most a Newton iteration
+// more and a refactorization ten solves.
+#define FM_LS_MAX_USE 4000
+static int pick_factor(fm_sim *s)
+{
+    double cj;
+    IDAGetCurrentCj(s->ida, &cj);
+    for (int k = 0; k < 2; k++)
+        if (s->cjk[k] > 0 && cj <= 2 * s->cjk[k] && cj >= 0.5 * s->cjk[k] &&
+            s->usek[k] < FM_LS_MAX_USE) {
+            s->slot = k;
+            s->S = s->Sk[k];
+            s->cj = s->cjk[k];
+            s->usek[k]++;
+            return 0;
+        }
+    // replace the factor not in use
+    return ls_setup(s, cj, 1 - s->slot);
 }
 
 // x = J^-1 b by the elimination in the header comment
@@ -277,13 +304,9 @@ static int ls_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector xv,
 {
     (void)A, (void)tol;
     fm_sim *s = ls->content;
-    double cj_now;
-    IDAGetCurrentCj(s->ida, &cj_now);
-    if (!(s->cj > 0) || cj_now > 2 * s->cj || cj_now < 0.5 * s->cj) {
-        int rc = ls_setup(s, cj_now);
-        if (rc)
-            return rc;
-    }
+    int rc = pick_factor(s);
+    if (rc)
+        return rc; // < 0: the target failed, > 0: not SPD, IDA cuts h
     double t0 = fm_now();
     int nf = s->nf, one = 1, info = 0;
     const double *b = N_VGetArrayPointer(bv);
@@ -463,7 +486,7 @@ static void ida_error(int code, const char *module, const char *fn,
 static int allocate(fm_sim *s)
 {
     int n = s->n, na = s->na, nf = s->nf;
-    size_t nd = 3 * n + (n * n + n) + 6 * n + 2 * n * n + 3 * nf * nf +
+    size_t nd = 3 * n + (n * n + n) + 6 * n + 2 * n * n + 4 * nf * nf +
                 6 * n + s->k->nwork + (n * n > 2 * n ? n * n : 2 * n) +
                 3 * na + na + na * na + 16;
     double *b = calloc(nd, sizeof *b);
@@ -486,7 +509,8 @@ static int allocate(fm_sim *s)
     s->Q1 = b, b += n;
     s->Ks = b, b += n * n;
     s->Ds = b, b += n * n;
-    s->S = b, b += nf * nf;
+    s->Sk[0] = s->S = b, b += nf * nf;
+    s->Sk[1] = b, b += nf * nf;
     s->Mf = b, b += nf * nf;
     s->Df = b, b += nf * nf;
     s->J = b, b += 6 * n;
@@ -550,6 +574,12 @@ static int check_cfg(const fm_sim_cfg *c, fm_error *err)
     }
     return FM_OK;
 }
+
+/* BDF order 2 at most: A-stable, which the undamped high modes of the
+ * springs want, and measured on the TX200 pass against order 5: the same
+ * deviation to 6 digits with 8% fewer steps and 44% fewer refactorizations
+ * (the order changes of higher orders move cj) */
+#define FM_SIM_MAXORD 2
 
 fm_sim *fm_sim_new(const fm_sim_cfg *cfg, fm_error *err)
 {
@@ -668,7 +698,8 @@ fm_sim *fm_sim_new(const fm_sim_cfg *cfg, fm_error *err)
         IDASetUserData(s->ida, s) ||
         IDASetErrHandlerFn(s->ida, ida_error, s) ||
         IDASetLinearSolver(s->ida, s->ls, NULL) ||
-        IDASetMaxStep(s->ida, cfg->dt) || IDASetMaxNumSteps(s->ida, 100000))
+        IDASetMaxStep(s->ida, cfg->dt) || IDASetMaxNumSteps(s->ida, 100000) ||
+        IDASetMaxOrd(s->ida, FM_SIM_MAXORD))
         goto fail_ida;
     s->err = NULL;
     return s;
@@ -742,9 +773,9 @@ int fm_sim_step(fm_sim *s, fm_sim_out *out, fm_error *err)
         s->err = NULL;
         return FM_FAIL;
     }
-    // the accepted state: targets, TCP, controller sample, the cut
+    // the accepted state: targets (checked), TCP, controller sample, cut
     s->t = tend;
-    if (targets_at(s, tend)) {
+    if (targets_at(s, tend) || fm_ik_check(&s->ik, s->qdt, tend, err)) {
         s->err = NULL;
         return FM_FAIL;
     }
