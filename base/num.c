@@ -29,6 +29,12 @@ double fm_strtod(const char *s, char **end)
     return c ? strtod_l(s, end, c) : strtod(s, end);
 }
 
+long double fm_strtold(const char *s, char **end)
+{
+    locale_t c = c_loc();
+    return c ? strtold_l(s, end, c) : strtold(s, end);
+}
+
 locale_t fm_locale_c(void)
 {
     locale_t c = c_loc();

@@ -17,8 +17,9 @@
 extern "C" {
 #endif
 
-/* strtod in the C locale */
+/* strtod and strtold in the C locale */
 double fm_strtod(const char *s, char **end);
+long double fm_strtold(const char *s, char **end);
 
 /* the shortest of %.15g, %.16g and %.17g that reads back as exactly v, in
  * the C locale; buf holds FM_FMT_DOUBLE_SIZE chars; returns buf */

@@ -26,8 +26,12 @@ esac
 n=0
 for exe in "$b/flexmill" "$b"/tests/test_*; do
   [ -x "$exe" ] && [ -f "$exe" ] || continue
-  ldd "$exe" | grep -q 'liblapack\.so\.3' || continue
-  if ! LD_LIBRARY_PATH=$ob ldd "$exe" | grep -q "liblapack\.so\.3 => $ob/liblapack\.so\.3"; then
+  # (ldd's output in a variable: grep -q closing the pipe early would make
+  # ldd die of SIGPIPE, which pipefail reports as a failure)
+  deps=$(ldd "$exe")
+  grep -q 'liblapack\.so\.3' <<<"$deps" || continue
+  deps=$(LD_LIBRARY_PATH=$ob ldd "$exe")
+  if ! grep -q "liblapack\.so\.3 => $ob/liblapack\.so\.3" <<<"$deps"; then
     echo "test-openblas: $exe does not pick $ob/liblapack.so.3:" >&2
     LD_LIBRARY_PATH=$ob ldd "$exe" | grep -E 'lapack|blas' >&2
     exit 1
@@ -46,4 +50,7 @@ fi
 rm -f "$b/openblas-ld.log"
 echo "test-openblas: $n executables run OpenBLAS from $ob" >&2
 
-(cd "$b" && LD_LIBRARY_PATH=$ob${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH} ctest --output-on-failure -j"$(nproc)")
+# the tests whose results go through LAPACK or the generated constants
+# (the rest of the suite never calls it: stage 1 covers them)
+(cd "$b" && LD_LIBRARY_PATH=$ob${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH} ctest --output-on-failure -j"$(nproc)" \
+    -R 'gen_up_to_date|test_dyn|test_invariants|test_generated|test_load|test_fused|test_massloop|test_sim|test_stiffness|cli_stiffness|cli_eval|cli_import_urdf|test_urdf')

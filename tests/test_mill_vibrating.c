@@ -12,7 +12,10 @@
  *    area under that envelope;
  *  - the same with the axis tilted by 1e-3 rad plus 1e-4 rad at 30 Hz:
  *    every ray end against the same poses swept one step at a time by
- *    fm_stock_cut (no chords, no batching).
+ *    fm_stock_cut (no chords, no batching);
+ *  - fm_stock_cut_path against the same chords cut one by one: equal to
+ *    1e-12 m, which the tolerances above cannot see (skipping a piece
+ *    that still cuts 1 um passes them).
  */
 #include "fmtest.h"
 
@@ -315,11 +318,62 @@ static void test_tilting_steps(void **state)
     run_free(&r);
 }
 
+// fm_stock_cut_path is the union of its sweeps: the same chords cut one
+// by one by fm_stock_cut leave every ray end within 1e-12 m, whatever
+// the batch does to skip work (bounds, the order of the pieces).  Chords
+// of the tilting run (every 25th pose, as fm_mill makes them), and a path
+// that also turns by up to 0.2 deg per chord (tens of axis pieces each)
+static void test_path_is_union(void **state)
+{
+    (void)state;
+    vib d = {5e-6, 1e-3, 1e-4};
+    run r;
+    mill(&d, &r);
+    fm_error err = {0};
+    for (int turn = 0; turn < 2; turn++) {
+        long n = r.npose / 25;
+        fm_cyl *c = malloc(sizeof *c * (size_t)n);
+        assert_non_null(c);
+        for (long i = 0; i < n; i++) {
+            const double *p = r.pose + 12 * 25 * i;
+            double th = turn ? 0.005 * sin(0.7 * (double)i) : 0;
+            fm_cyl b = {{p[0], p[1], p[2]},
+                        {p[5] + sin(th), p[8], p[11]},
+                        RADIUS, 20 * MM};
+            c[i] = b;
+        }
+        fm_stock *one = fm_stock_block(s_lo, s_hi, SPACING, &err);
+        fm_stock *seq = fm_stock_block(s_lo, s_hi, SPACING, &err);
+        assert_non_null(one);
+        assert_non_null(seq);
+        // the path in pieces of up to 40 chords, as fm_mill gives them
+        for (long i = 0; i + 1 < n; i += 40)
+            fm_stock_cut_path(one, c + i, (int)(i + 41 <= n ? 41 : n - i));
+        for (long i = 0; i + 1 < n; i++)
+            fm_stock_cut(seq, &c[i], &c[i + 1]);
+        fm_stock_diff df;
+        assert_int_equal(fm_stock_compare(one, seq, &df, NULL, &err), 0);
+        print_message("%s: %ld chords in one pass and one by one: %d ray "
+                      "ends within %.3g m, %d %d %d of other topology\n",
+                      turn ? "turning" : "tilting", n - 1, df.all.n,
+                      df.all.max_abs, df.topo[0], df.topo[1], df.topo[2]);
+        for (int k = 0; k < 3; k++)
+            assert_int_equal(df.topo[k], 0);
+        assert_true(df.all.n > 5000);
+        assert_true(df.all.max_abs <= 1e-12);
+        fm_stock_free(one);
+        fm_stock_free(seq);
+        free(c);
+    }
+    run_free(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_translation_envelope),
         cmocka_unit_test(test_tilting_steps),
+        cmocka_unit_test(test_path_is_union),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

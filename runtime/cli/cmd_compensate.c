@@ -266,7 +266,8 @@ int cmd_compensate(int argc, char **argv)
     int rc = -1, have_eval = 0;
     if (!(m = fm_model_load(sj.model_file, &lo, &err)) ||
         !(param = job_params(&sj, m, &err)) ||
-        params_opt(m, param, pv, np, &err) || fm_mkdir_p(outdir, &err))
+        params_opt(m, param, pv, np, &err) || fm_mkdir_p(outdir, &err) ||
+        fm_comp_outputs_check(outdir, !noplots, &err))
         goto done;
     // the --evaluate-on model before the compensation: a bad file or
     // parameter fails at once, not after minutes of simulations

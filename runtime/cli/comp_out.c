@@ -1188,6 +1188,21 @@ static int write_report(FILE *f, const fm_comp_outputs *o,
 
 //---- all of it ----
 
+int fm_comp_outputs_check(const char *dir, int plots, fm_error *err)
+{
+    staged st = {.dir = dir};
+    if (!stage_open(&st, "report.html", err))
+        return err->code;
+    stage_abort(&st);
+    if (plots && system("gnuplot --version >/dev/null 2>&1") != 0) {
+        fm_error_set(err, FM_FAIL, "compensate: gnuplot does not run (is "
+                     "gnuplot-nox installed? scripts/setup.sh installs it); "
+                     "--no-plots skips the plots");
+        return FM_FAIL;
+    }
+    return FM_OK;
+}
+
 int fm_comp_write_outputs(const fm_comp_outputs *o, const char *dir,
                           fm_error *err)
 {

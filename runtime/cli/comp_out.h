@@ -20,6 +20,10 @@ typedef struct fm_comp_outputs {
     const double *eval_param;      /* and its parameters                */
 } fm_comp_outputs;
 
+/* before a long run: dir can take files, and gnuplot runs when plots are
+ * asked for (else the minutes of simulations would be lost at the end) */
+int fm_comp_outputs_check(const char *dir, int plots, fm_error *err);
+
 /* write every output into dir: each under a temporary name first, all
  * renamed into place together at the end (report.html last), so that a
  * failed or killed run leaves the previous results as they were.  Runs

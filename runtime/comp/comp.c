@@ -453,11 +453,18 @@ static int reposition(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
 }
 
 // the largest in-matter error and its time
-static double worst(const rec *r, double *t)
+// (away from the nodes: a node cannot be inserted where one is)
+static double worst(const rec *r, const fm_traj *tr, double *t)
 {
-    double best = -1;
+    double best = -1, gap = r->n > 1 ? 10 * (r->t[1] - r->t[0]) : 0;
+    int j = 0;
     for (long k = 0; k < r->n; k++)
         if (r->in[k]) {
+            while (j + 1 < tr->n && tr->node[j + 1].t <= r->t[k])
+                j++;
+            if (fabs(r->t[k] - tr->node[j].t) < gap ||
+                (j + 1 < tr->n && fabs(tr->node[j + 1].t - r->t[k]) < gap))
+                continue;
             const double *d = r->dev + 3 * k;
             double v = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
             if (v > best)
@@ -471,7 +478,7 @@ static int stage_insert(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
 {
     for (int added = 0; added < c->cfg->max_insert; added++) {
         double t = 0;
-        if (worst(rc, &t) <= c->cfg->threshold)
+        if (worst(rc, cur, &t) <= c->cfg->threshold)
             break;
         fm_traj cand = {0};
         rec crec = {0};
@@ -485,8 +492,13 @@ static int stage_insert(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
             fm_error_reset(err);
             break; // a node is already there, or it cannot be inserted
         }
-        // the insertion leaves the curve, hence the run, unchanged
-        if (sim1(c, &cand, &crec, &cev, err) != FM_OK) {
+        // the insertion leaves the curve unchanged; the new node then
+        // mirrors the error at its time, the fix where it is largest
+        double e[3];
+        dev_at(rc, t, e);
+        mask_task(c, e);
+        if (shift_node(&cand, idx, e, err) != FM_OK ||
+            sim1(c, &cand, &crec, &cev, err) != FM_OK) {
             fm_traj_free(&cand);
             rec_free(&crec);
             return FM_FAIL;

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/num.h"
 #include "base/out.h"
 #include "base/se3.h"
 #include "traj/traj.h"
@@ -547,8 +548,8 @@ static const char *const node_keys[] = {"t", "p", "R", "rpy", "v", "w",
 static double from_file(const char *s, long double scale)
 {
     if (scale == 1)
-        return strtod(s, NULL);
-    return (double)(strtold(s, NULL) / scale);
+        return fm_strtod(s, NULL);
+    return (double)(fm_strtold(s, NULL) / scale);
 }
 
 // A number in file units, as SI.  fm_ynum checks it (strict grammar,
@@ -715,9 +716,11 @@ static void put_vec(FILE *f, const char *key, const double *x, int n,
     fputs("]\n", f);
 }
 
-// the units comment and the nodes list
+// the units comment and the nodes list, numbers with '.' whatever the
+// program's locale
 void fm_traj_write(const fm_traj *tr, FILE *f)
 {
+    locale_t loc = fm_locale_c();
     fputs("# t s, p mm, R row-major rotation (z = tool axis), v mm/s, "
           "w deg/s;\n# base frame; frame: the rotation the next segment "
           "turns in\nnodes:\n", f);
@@ -733,6 +736,7 @@ void fm_traj_write(const fm_traj *tr, FILE *f)
         if (nd->has_frame)
             put_vec(f, "frame", nd->frame, 9, 1);
     }
+    fm_locale_restore(loc);
 }
 
 // a whole node file through a temporary (base/out.h)

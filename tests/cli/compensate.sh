@@ -217,6 +217,18 @@ expect_fail "no parameter 'k_bogus'" "$job" \
     --evaluate-on "$src/models/toolmass.yaml" --eval-param k_bogus=2
 expect_fail "$tmp/nojob.yaml" "$tmp/nojob.yaml"
 
+# no gnuplot: refused before the simulations (exit 1), unless --no-plots
+mkdir "$tmp/nopath"
+set +e
+PATH=$tmp/nopath "$fm" compensate "$job" -o "$tmp/good" --backend tcc \
+    2> "$tmp/err"
+rc=$?
+set -e
+[ $rc -eq 1 ] && grep -q "gnuplot does not run.*--no-plots" "$tmp/err" ||
+    fail "no gnuplot: exit $rc, $(cat "$tmp/err")"
+diff -r "$tmp/ref" "$tmp/good" >/dev/null ||
+    fail "no gnuplot: the previous result changed"
+
 #---- a killed run leaves the previous results intact ----
 set +e
 timeout -s KILL 3 "$fm" compensate "$job" -o "$tmp/good" --backend tcc \
