@@ -24,6 +24,11 @@ void dgetrs_(const char *trans, const int *n, const int *nrhs,
 void dgecon_(const char *norm, const int *n, const double *a,
              const int *lda, const double *anorm, double *rcond,
              double *work, int *iwork, int *info);
+/* BLAS: triangular solve with one right-hand side (what dpotrs does with
+ * dtrsm, for less overhead at nrhs = 1) */
+void dtrsv_(const char *uplo, const char *trans, const char *diag,
+            const int *n, const double *a, const int *lda, double *x,
+            const int *incx);
 double dlange_(const char *norm, const int *m, const int *n, const double *a,
                const int *lda, double *work);
 

@@ -12,7 +12,7 @@
  *              about a horizontal direction 30 deg from x
  *   robot      the same on an axis tilted by a constant 4e-3 rad, as the
  *              TX200's is at its milling pose (flexmill simulate)
- * For each: CPU microseconds per step, fm_stock_cut calls per step, and
+ * For each: CPU microseconds per step, chords swept per step, and
  * the removed volume against a_p a_e L = 1000 mm^3.  Links the milling
  * library only.
  *
@@ -138,6 +138,6 @@ int main(int argc, char **argv)
     int rc = 0;
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++)
         rc |= run(&cfg, &cases[k], maxsteps);
-    printf("a_p a_e L = 1000 mm^3; cuts: fm_stock_cut calls\n");
+    printf("a_p a_e L = 1000 mm^3; cuts: chords swept (fm_mill_cuts)\n");
     return rc;
 }

@@ -12,93 +12,7 @@
 #include <string.h>
 
 #include "generator/dyn_int.h"
-
-//---- principal axes ----
-
-// one Jacobi rotation of the symmetric a in the plane (p, q), which zeroes
-// a[p][q]; v collects the rotations (its columns become the eigenvectors)
-static void jacobi_rotate(double a[3][3], double v[3][3], int p, int q)
-{
-    double apq = a[p][q];
-    double theta = (a[q][q] - a[p][p]) / (2 * apq);
-    // t = tan of the rotation angle, the smaller root of t^2 + 2 t theta = 1
-    double t = fabs(theta) > 1e150
-                   ? 0.5 / theta
-                   : (theta < 0 ? -1 : 1) / (fabs(theta) + sqrt(theta * theta + 1));
-    double c = 1 / sqrt(t * t + 1), s = t * c;
-    for (int k = 0; k < 3; k++) {
-        double akp = a[k][p], akq = a[k][q];
-        a[k][p] = c * akp - s * akq;
-        a[k][q] = s * akp + c * akq;
-    }
-    for (int k = 0; k < 3; k++) {
-        double apk = a[p][k], aqk = a[q][k];
-        a[p][k] = c * apk - s * aqk;
-        a[q][k] = s * apk + c * aqk;
-    }
-    a[p][q] = a[q][p] = 0;
-    for (int k = 0; k < 3; k++) {
-        double vkp = v[k][p], vkq = v[k][q];
-        v[k][p] = c * vkp - s * vkq;
-        v[k][q] = s * vkp + c * vkq;
-    }
-}
-
-// eigenvalues e (ascending) and orthonormal eigenvectors of the symmetric
-// J (xx yy zz xy xz yz), vector k in vec[3k..3k+2] (LAPACK's layout), by
-// cyclic Jacobi rotations.  Only + - * / and sqrt, all correctly rounded,
-// so the generated constants are the same bits whatever LAPACK or libm is
-// installed (dsyev_ of reference LAPACK and of OpenBLAS differ in the last
-// digits).  Each vector's largest component is positive, so the result
-// does not depend on a library's sign choice either.  Returns -1 if the
-// rotations do not converge.
-static int sym3_eigen(const double J[6], double e[3], double vec[9])
-{
-    double a[3][3] = {{J[0], J[3], J[4]}, {J[3], J[1], J[5]},
-                      {J[4], J[5], J[2]}};
-    double v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-    static const int P[3] = {0, 0, 1}, Q[3] = {1, 2, 2};
-    int sweep = 0;
-    for (; sweep < 50; sweep++) {
-        if (a[0][1] == 0 && a[0][2] == 0 && a[1][2] == 0)
-            break;
-        for (int r = 0; r < 3; r++) {
-            int p = P[r], q = Q[r];
-            if (a[p][q] == 0)
-                continue;
-            // an element below the rounding of both diagonal entries is 0
-            double g = 100 * fabs(a[p][q]);
-            if (fabs(a[p][p]) + g == fabs(a[p][p]) &&
-                fabs(a[q][q]) + g == fabs(a[q][q])) {
-                a[p][q] = a[q][p] = 0;
-                continue;
-            }
-            jacobi_rotate(a, v, p, q);
-        }
-    }
-    if (sweep == 50)
-        return -1;
-    // ascending order (a stable insertion sort keeps ties in axis order)
-    int idx[3] = {0, 1, 2};
-    for (int i = 1; i < 3; i++)
-        for (int j = i; j > 0 && a[idx[j]][idx[j]] < a[idx[j - 1]][idx[j - 1]];
-             j--) {
-            int tmp = idx[j];
-            idx[j] = idx[j - 1];
-            idx[j - 1] = tmp;
-        }
-    for (int k = 0; k < 3; k++) {
-        int c = idx[k], big = 0;
-        e[k] = a[c][c];
-        for (int i = 1; i < 3; i++)
-            if (fabs(v[i][c]) > fabs(v[big][c]))
-                big = i;
-        double sg = v[big][c] < 0 ? -1 : 1;
-        for (int i = 0; i < 3; i++)
-            vec[3 * k + i] = sg * v[i][c] + 0.0; // no -0
-    }
-    return 0;
-}
+#include "generator/model_int.h"
 
 //---- lumps ----
 
@@ -116,7 +30,7 @@ static int rotated_inertia(dynb *b, const fm_ex R[9], const double J[6],
         out[i] = dv_k(b, 0);
     if (scale == 0)
         return 0;
-    if (sym3_eigen(J, e, a))
+    if (fm_inertia_principal(J, e, a))
         return -1;
     double tol = 1e-12 * fmax(fabs(e[0]), fabs(e[2]));
     int ez = -1;

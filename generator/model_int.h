@@ -91,9 +91,12 @@ int fm_inertia_check(const double I[6], const char **why);
 /* the same, but positive definite (import-urdf --strict) */
 int fm_inertia_check_pd(const double I[6], const char **why);
 
-/* principal moments e (ascending) and axes (axis k in vec[3k..3k+2]) of a
- * symmetric I (xx yy zz xy xz yz), by cyclic Jacobi rotations (+ - * /
- * sqrt only: the same bits everywhere); -1 if not finite */
+/* principal moments e (ascending) and axes (axis k in vec[3k..3k+2], its
+ * largest component positive) of a symmetric I (xx yy zz xy xz yz), by
+ * cyclic Jacobi rotations: + - * / and sqrt only, all correctly rounded,
+ * so the generated constants are the same bits whatever LAPACK or libm is
+ * installed; -1 if not finite or not converged.  Also the principal axes
+ * of the generator's constant inertias (dyn_mass.c). */
 int fm_inertia_principal(const double I[6], double e[3], double vec[9]);
 
 /* what an inertia about the CoM is, the principal moments e compared

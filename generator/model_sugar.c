@@ -205,10 +205,18 @@ int fm_inertia_principal(const double I[6], double e[3], double vec[9])
             idx[j] = idx[j - 1];
             idx[j - 1] = t;
         }
+    // each vector's largest component positive, so that the result does
+    // not depend on a library's sign choice (the generator folds these
+    // axes into constants)
     for (int k = 0; k < 3; k++) {
-        e[k] = a[idx[k]][idx[k]];
+        int c = idx[k], big = 0;
+        e[k] = a[c][c];
+        for (int i = 1; i < 3; i++)
+            if (fabs(v[i][c]) > fabs(v[big][c]))
+                big = i;
+        double sg = v[big][c] < 0 ? -1 : 1;
         for (int i = 0; i < 3; i++)
-            vec[3 * k + i] = v[i][idx[k]];
+            vec[3 * k + i] = sg * v[i][c] + 0.0; // no -0
     }
     return 0;
 }

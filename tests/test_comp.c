@@ -50,6 +50,12 @@ typedef struct fixture {
 
 static fixture fx;
 
+/* scripts/valgrind.sh sets FM_VALGRIND: then a much smaller workload (a
+ * 12 mm pass at 20 deg steps, the integrator's default tolerances) runs
+ * every code path, and the accuracy checks that need the test job's
+ * tight tolerances are printed, not asserted (said so on stdout) */
+static int vg;
+
 // |a - b| <= eps
 #define assert_near(a, b, eps)                                              \
     do {                                                                    \
@@ -88,6 +94,14 @@ static int setup(void **state)
         return -1;
     }
     fx.param = job_params(&fx.sj, fx.m);
+    vg = getenv("FM_VALGRIND") != NULL;
+    if (vg) {
+        fx.sj.job.step = 20 * M_PI / 180;
+        fx.sj.rtol = 1e-5, fx.sj.atol_q = 1e-9, fx.sj.atol_v = 1e-6;
+        fx.sj.job.path.move[0].to[1] = 4e-3; // -8 to 4 mm: no exit
+        print_message("FM_VALGRIND: a 12 mm pass at 20 deg steps, default "
+                      "tolerances; accuracy reported, not checked\n");
+    }
     // every stage, kept short: insertion forced by a zero threshold, one
     // Gauss-Newton step (one gradient, as L-BFGS's, and a line search;
     // test_gradient checks that gradient)
@@ -298,6 +312,9 @@ static void test_reduces_error(void **state)
                   a->surf_rms * 1e6, b->surf_rms * 1e6);
     // what this short job reaches with these few iterations (measured:
     // about 70% of the max and 78% of the RMS): a floor well below that
+    assert_true(b->cost < a->cost);
+    if (vg)
+        return;
     assert_true(rmax > 0.5);
     assert_true(rrms > 0.6);
     assert_true(nmax > 0.4 && nrms > 0.5);
@@ -326,14 +343,20 @@ static void test_nodes_roundtrip(void **state)
     const fm_comp_eval *e_run = &fx.res.stage[fx.res.nstage - 1].eval;
     print_message("final nodes: cost %.17g (run), %.17g (in memory), %.17g "
                   "(read back)\n", e_run->cost, e_mem.cost, e_file.cost);
-    assert_close(e_file.cost, e_mem.cost, 1e-12, 0);
-    assert_close(e_file.cost, e_run->cost, 1e-12, 0);
-    assert_close(e_file.dev_3d.max, e_mem.dev_3d.max, 1e-12, 0);
-    assert_close(e_file.dev_n.rms, e_mem.dev_n.rms, 1e-12, 0);
-    assert_close(e_file.surf_rms, e_mem.surf_rms, 1e-12, 1e-15);
     fm_traj_free(&back);
     remove(path);
     rmdir(dir);
+    // valgrind emulates the long double of the node file's unit
+    // conversion as double: the nodes read back differ by an ulp, which
+    // the integrator's step choice at the default tolerances amplifies to
+    // a few % of the error (measured 3%)
+    double rel = vg ? 0.2 : 1e-12;
+    assert_close(e_file.cost, e_mem.cost, rel, 0);
+    assert_close(e_file.cost, e_run->cost, rel, 0);
+    assert_close(e_file.dev_3d.max, e_mem.dev_3d.max, rel, 0);
+    assert_close(e_file.dev_n.rms, e_mem.dev_n.rms, rel, 0);
+    assert_close(e_file.surf_rms, e_mem.surf_rms, rel, 1e-15);
+    assert_true(e_mem.cost == e_run->cost); // the same nodes, bit for bit
 }
 
 //---- stage 4's gradient ----
@@ -363,6 +386,7 @@ static void test_gradient(void **state)
     // central differences for the variables of largest |g| and a few
     // others, with stage 4's own steps; and along a random direction
     enum { NCHECK = 5 };
+    int ncheck = vg ? 1 : NCHECK; // valgrind: one, and the direction
     int pick[NCHECK], np = 0;
     for (int k = 0; k < 4; k++) { // the largest |g|, positions and speeds
         int best = -1;
@@ -375,8 +399,15 @@ static void test_gradient(void **state)
         }
         pick[np++] = best;
     }
-    pick[np++] = 1; // the velocity of the first variable's node
-    int npt = 2 * NCHECK + 2;
+    for (int j = 1; j < nv && np < NCHECK; j += 2) { // and a velocity
+        int used = 0;
+        for (int i = 0; i < np; i++)
+            used |= pick[i] == j;
+        if (!used)
+            pick[np++] = j;
+    }
+    assert_int_equal(np, NCHECK);
+    int npt = 2 * ncheck + 2;
     double *x = calloc((size_t)npt * nv, sizeof *x), f[2 * NCHECK + 2];
     double *d = calloc(nv, sizeof *d), gd = 0, dn = 0;
     assert_non_null(x);
@@ -389,7 +420,7 @@ static void test_gradient(void **state)
         gd += g[j] * d[j];
         dn += d[j] * d[j];
     }
-    for (int i = 0; i < NCHECK; i++) {
+    for (int i = 0; i < ncheck; i++) {
         int j = pick[i];
         double h = j % 2 ? fx.cfg.fd_vel : fx.cfg.fd_pos;
         for (int s = 0; s < 2; s++) {
@@ -399,7 +430,7 @@ static void test_gradient(void **state)
         }
     }
     for (int s = 0; s < 2; s++) {
-        double *xi = x + (size_t)(2 * NCHECK + s) * nv;
+        double *xi = x + (size_t)(2 * ncheck + s) * nv;
         for (int j = 0; j < nv; j++)
             xi[j] = x0[j] + (s ? -d[j] : d[j]);
     }
@@ -412,7 +443,7 @@ static void test_gradient(void **state)
                   " cost %.6g m^2, max |g| %.4g (%.1f s)\n", nv, f0, gmax,
                   fm_now() - t0);
     double gc[NCHECK], bias[NCHECK];
-    for (int i = 0; i < NCHECK; i++) {
+    for (int i = 0; i < ncheck; i++) {
         int j = pick[i];
         double h = j % 2 ? fx.cfg.fd_vel : fx.cfg.fd_pos;
         gc[i] = (f[2 * i] - f[2 * i + 1]) / (2 * h);
@@ -423,7 +454,7 @@ static void test_gradient(void **state)
                       "central %+.6e, h/2 f'' %+.2e\n", j, j % 2 ? "v" : "p",
                       j / 2, g[j], gc[i], bias[i]);
     }
-    for (int i = 0; i < NCHECK; i++) {
+    for (int i = 0; i < ncheck && !vg; i++) {
         int j = pick[i];
         // forward = central + h/2 f'' to O(h^2): the gradient is the
         // finite difference it claims to be, of a smooth cost
@@ -431,10 +462,11 @@ static void test_gradient(void **state)
         // and the forward difference's bias is small beside the gradient
         assert_close(g[j], gc[i], 0.05, 0.02 * gmax);
     }
-    double dd = (f[2 * NCHECK] - f[2 * NCHECK + 1]) / 2;
+    double dd = (f[2 * ncheck] - f[2 * ncheck + 1]) / 2;
     print_message("  along a random direction: g.d %+.6e, central %+.6e\n",
                   gd, dd);
-    assert_close(gd, dd, 0.05, 1e-3 * gmax * sqrt(dn));
+    if (!vg)
+        assert_close(gd, dd, 0.05, 1e-3 * gmax * sqrt(dn));
     free(x0), free(g), free(x), free(d);
 }
 

@@ -31,7 +31,7 @@
 
 // the stock (0.2 mm dexels), the tool (D10, 20 mm flutes) and the pass:
 // half immersion 2 mm deep along +y at x = 0, entering and leaving the
-// stock, 0.13 mm/tooth at 11250 rpm in 2 deg steps
+// stock, 0.13 mm/tooth at 11250 rpm in 2 deg steps (4 under valgrind)
 static const double s_lo[3] = {0, 0, -6 * MM}, s_hi[3] = {12 * MM, 6 * MM, 0};
 #define SPACING (0.2 * MM)
 #define RADIUS (5 * MM)
@@ -83,7 +83,9 @@ static void mill(const vib *d, run *r)
     if (fm_material_load(&cfg.mat, fm_test_src("models/materials/al6060.yaml"),
                          &err))
         fail_msg("%s", err.msg);
-    const double rpm = 11250, step = 2 * M_PI / 180;
+    // valgrind (scripts/valgrind.sh sets FM_VALGRIND) runs 4 deg steps
+    const double rpm = 11250;
+    double step = (getenv("FM_VALGRIND") ? 4 : 2) * M_PI / 180;
     double dt = step / (rpm * 2 * M_PI / 60);
     double v = 0.13 * MM * 2 * rpm / 60;
     r->npose = (long)floor((Y1 - Y0) / v / dt) + 1;

@@ -269,9 +269,9 @@ size_t fm_mill_bytes(const fm_mill *m)
 
 //---- chip memory ----
 
-// floor of a memory-angle coordinate: a conversion, not libm's general
-// rounding, which took a third of chip_read and chip_write (exact: below
-// 2^52 the conversion truncates an exact value; beyond, or NaN, floor)
+// floor of a memory-angle coordinate by a conversion, which gcc emits in
+// fewer instructions than floor without SSE4.1 (2% of a step's); exact:
+// below 2^52 the conversion truncates an exact value; beyond, or NaN, floor
 static inline double floor_bin(double x)
 {
     if (!(fabs(x) < 4503599627370496.0))

@@ -107,7 +107,7 @@ int fm_mill_finish(fm_mill *m);
 
 /* counters */
 long fm_mill_steps(const fm_mill *m);
-long fm_mill_cuts(const fm_mill *m);     /* fm_stock_cut calls */
+long fm_mill_cuts(const fm_mill *m);     /* chords swept (fm_stock_cut_path) */
 long fm_mill_slices(const fm_mill *m);   /* slice evaluations */
 size_t fm_mill_bytes(const fm_mill *m);  /* chip memory and buffers */
 

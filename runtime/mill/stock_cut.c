@@ -20,6 +20,13 @@
  * (r + len) * angle / 2.  The number of pieces keeps that below
  * FM_CUT_ROT_TOL, up to FM_CUT_MAX_PIECES (for turns > ~ 3 deg with a
  * 20 mm tool, where the bound grows in proportion).
+ *
+ * The pieces of a call, and of a whole path (fm_stock_cut_path), are
+ * removed together, ray by ray ("many translations at once" below): a
+ * cheap bound of each piece on the ray decides which need the exact
+ * interval, so a vibrating tool's tens of chords per removal cost about
+ * what one does.  Where one boundary alone decides an end of the interval
+ * (the usual case), sweep_ends finds it without the general search.
  */
 #include "mill/stock_impl.h"
 
@@ -522,7 +529,7 @@ static int ray_has(const fm_ray *r, double x0, double x1)
  * result is the one piece by piece: every piece whose interval meets the
  * material is subtracted exactly; only the order differs, which matters
  * only below FM_STOCK_MINCUT. */
-#define FM_CUT_BATCH 64
+#define FM_CUT_BATCH 32 /* pieces at once: about 50 KB of stack */
 
 /* a piece: one translating cylinder and its bounding box */
 typedef struct piece {
@@ -554,8 +561,7 @@ typedef struct pbound {
 } pbound;
 
 /* the bound of piece p on family a (sweep_family done) */
-static void piece_bound(const fm_stock *s, const piece *p, int a, int u,
-                        int v, pbound *b)
+static void piece_bound(const piece *p, int a, int u, int v, pbound *b)
 {
     const sweep *w = &p->sw;
     const double tol = 4 * FM_STOCK_EPS;
@@ -605,23 +611,28 @@ static void piece_bound(const fm_stock *s, const piece *p, int a, int u,
         b->dm = (w->D[a] - w->wa * w->Dw) / w->A;
         b->mside = tol + 2e-12 * fabs(b->dm);
     }
-    (void)s;
 }
 
 /* a piece's bound on the rays of one row (ov fixed): what depends on the
  * ray is affine in ou */
 typedef struct rowbound {
-    const pbound *b;
-    int ju0, ju1;   /* the piece's rays in this row */
-    int j;          /* the piece */
+    int ju0, ju1;            /* the piece's rays in this row */
+    int j;                   /* the piece */
+    int slab, tcheck, side;  /* as in pbound */
+    double alo, ahi;         /* the box along the rays */
     double cw, s0, s1, q, m; /* cw, the slab's ends, q, m0 at ou = 0 */
     double gc, gs, gq, gm;   /* and their slopes along ou */
+    double t0, t1, q1, rt2, iA, dm, mside; /* pbound's */
 } rowbound;
 
-/* the row constants of bound b at ov */
+/* the row constants of bound b at ov (all a ray needs, in one place) */
 static void row_bound(const pbound *b, double ov, rowbound *rb)
 {
-    rb->b = b;
+    rb->slab = b->slab;
+    rb->tcheck = b->tcheck;
+    rb->side = b->side;
+    rb->alo = b->alo;
+    rb->ahi = b->ahi;
     rb->cw = b->cv * ov - b->c0;
     rb->gc = b->cu;
     if (b->slab) {
@@ -630,37 +641,46 @@ static void row_bound(const pbound *b, double ov, rowbound *rb)
         rb->s1 = max2(s0, s1);
         rb->gs = -b->cu * b->iwa;
     }
+    if (b->tcheck) {
+        rb->t0 = b->t0;
+        rb->t1 = b->t1;
+    }
     if (b->side) {
         rb->q = b->nv * ov - b->q0;
         rb->gq = b->nu;
         rb->m = (b->Pa + b->wa * rb->cw) * b->iA;
         rb->gm = b->wa * b->cu * b->iA;
+        rb->q1 = b->q1;
+        rb->rt2 = b->rt2;
+        rb->iA = b->iA;
+        rb->dm = b->dm;
+        rb->mside = b->mside;
     }
 }
 
 /* the bound [*lo, *hi] of the piece's interval on the ray at ou of the
  * row; 0 if the ray surely misses the piece */
-static int bound_ray(const rowbound *rb, double ou, double *lo, double *hi)
+static inline int bound_ray(const rowbound *rb, double ou, double *lo,
+                            double *hi)
 {
-    const pbound *b = rb->b;
-    double l = b->alo, h = b->ahi;
-    if (b->slab) {
+    double l = rb->alo, h = rb->ahi;
+    if (rb->slab) {
         double x = rb->gs * ou;
         l = max2(l, rb->s0 + x);
         h = min2(h, rb->s1 + x);
-    } else if (b->tcheck) {
+    } else if (rb->tcheck) {
         double cw = rb->cw + rb->gc * ou;
-        if (cw < b->t0 || cw > b->t1)
+        if (cw < rb->t0 || cw > rb->t1)
             return 0;
     }
-    if (b->side) {
-        double q = rb->q + rb->gq * ou, q2 = q - b->q1;
+    if (rb->side) {
+        double q = rb->q + rb->gq * ou, q2 = q - rb->q1;
         double d = (q > 0) != (q2 > 0) ? 0 : min2(fabs(q), fabs(q2));
         double d2 = d * d;
-        if (d2 > b->rt2)
+        if (d2 > rb->rt2)
             return 0;
-        double H = sqrt((b->rt2 - d2) * b->iA) + b->mside;
-        double m0 = rb->m + rb->gm * ou, m1 = m0 + b->dm;
+        double H = sqrt((rb->rt2 - d2) * rb->iA) + rb->mside;
+        double m0 = rb->m + rb->gm * ou, m1 = m0 + rb->dm;
         l = max2(l, min2(m0, m1) - H);
         h = min2(h, max2(m0, m1) + H);
     }
@@ -682,7 +702,7 @@ static void cut_family(fm_stock *s, piece *pc, int n, int a)
             !cell_range(s, v, pc[k].lo[v], pc[k].hi[v], &b->iv0, &b->iv1))
             continue;
         sweep_family(&pc[k].sw, a);
-        piece_bound(s, &pc[k], a, u, v, b);
+        piece_bound(&pc[k], a, u, v, b);
         idx[np++] = k;
         V0 = b->iv0 < V0 ? b->iv0 : V0;
         V1 = b->iv1 > V1 ? b->iv1 : V1;

@@ -308,7 +308,7 @@ static int ls_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector xv,
     if (rc)
         return rc; // < 0: the target failed, > 0: not SPD, IDA cuts h
     double t0 = fm_now();
-    int nf = s->nf, one = 1, info = 0;
+    int nf = s->nf, one = 1;
     const double *b = N_VGetArrayPointer(bv);
     double *x = N_VGetArrayPointer(xv), cj = s->cj;
     double *xq = x, *xv_ = x + nf;
@@ -321,7 +321,10 @@ static int ls_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector xv,
             acc += (cj * Mi[j] + Di[j]) * bq[j];
         r[i] = acc;
     }
-    dpotrs_("L", &nf, &one, s->S, &nf, r, &nf, &info);
+    // L L^T r = rhs: two triangular solves (dpotrs would call dtrsm, whose
+    // reference implementation costs twice as much for one right-hand side)
+    dtrsv_("L", "N", "N", &nf, s->S, &nf, r, &one);
+    dtrsv_("L", "T", "N", &nf, s->S, &nf, r, &one);
     for (int i = 0; i < nf; i++) {
         double bqi = bq[i];
         xq[i] = r[i];
@@ -329,7 +332,7 @@ static int ls_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector xv,
     }
     s->st.lsolves++;
     s->st.secs_ls += fm_now() - t0;
-    return info == 0 ? 0 : -1;
+    return 0;
 }
 
 static int ls_free(SUNLinearSolver ls)

@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # flexmill compensate on a short tool-mass job (tests/data/jobs/
 # comp_toolmass_short.yaml, libtcc):
-#  - bad settings (negative threshold, empty bounds, unknown stage or
-#    method, malformed numbers, unknown parameters) exit 2 with a message
-#    that names them, and leave a previous result byte for byte;
-#  - a run with every stage (short limits) and --evaluate-on on a model
-#    20% softer: every output, no temporaries left; summary.json (each
-#    stage never worse than its input, the error in matter reduced: the
-#    figures are printed); trajectories.csv (columns, time grid, and its
-#    error statistics recomputed against summary.json's for the initial,
+#  - a run with every stage (short limits: one L-BFGS evaluation, which
+#    keeps its input) and --evaluate-on on a model 20% softer: every
+#    output, no temporaries left; summary.json (each stage never worse
+#    than its input, the error in matter reduced: the figures are
+#    printed); trajectories.csv (columns, time grid, and its error
+#    statistics recomputed against summary.json's for the initial,
 #    repositioned and final nodes); path.nc; the plots; report.html
 #    (self-contained: SVG inlined, no outside reference, unique ids);
+#  - bad settings (negative threshold, empty bounds, unknown stage or
+#    method, malformed numbers, unknown parameters) exit 2 with a message
+#    that names them, and a missing gnuplot exits 1 before any
+#    simulation; each leaves the previous result byte for byte;
 #  - a run killed (SIGKILL, 3 s in) leaves the previous results byte for
 #    byte.
 set -euo pipefail
@@ -37,8 +39,11 @@ set -e
 
 #---- a run with every stage ----
 t0=$(date +%s.%N)
+# L-BFGS with one evaluation: the optimiser's code path, and a stage that
+# is not kept (its only point is its input; tests/test_comp.c runs a
+# Gauss-Newton step that is)
 comp "$job" -o "$tmp/good" --max-reposition 3 --threshold 0 --max-insert 1 \
-    --method gauss-newton --max-iter 1 \
+    --method lbfgs --max-iter 1 \
     --evaluate-on "$src/models/toolmass.yaml" \
     --eval-param k_tool_x=8e4 --eval-param k_tool_y=8e4 --progress \
     2> "$tmp/progress" || fail "compensate: $(tail -3 "$tmp/progress")"
@@ -80,7 +85,7 @@ assert s["gcode"]["chord_tolerance"] == 1e-6 and s["gcode"]["moves"] > 10
 for k in ("mirror", "reposition", "insert", "optimise", "method",
           "threshold", "bound_pos", "bound_vel", "max_iter"):
     assert k in s["settings"], k
-assert s["settings"]["method"] == "gauss-newton"
+assert s["settings"]["method"] == "lbfgs"
 
 # the compensation reduces the error in matter
 e0 = s["stages"][0]["error_in_matter"]
@@ -173,7 +178,7 @@ for ref_ in re.findall(r"""href=["']([^"']*)["']""", h):
                                                 ref_), ref_
 ids = re.findall(r"""\bid=["']([^"']+)["']""", h)
 assert len(ids) == len(set(ids)) and len(ids) > 20, "duplicate ids"
-for w in names + ["Settings", "evaluate-on", "gauss", "toolmass",
+for w in names + ["Settings", "evaluate-on", "L-BFGS", "toolmass",
                   "k_tool_x", "chord tolerance"]:
     assert w.lower() in h.lower(), w
 # the figures of the stage table, as the summary has them
@@ -231,8 +236,9 @@ diff -r "$tmp/ref" "$tmp/good" >/dev/null ||
 
 #---- a killed run leaves the previous results intact ----
 set +e
-timeout -s KILL 3 "$fm" compensate "$job" -o "$tmp/good" --backend tcc \
-    2> "$tmp/err"
+# (in a subshell, whose stderr takes the shell's "Killed")
+(timeout -s KILL 3 "$fm" compensate "$job" -o "$tmp/good" --backend tcc \
+    2> "$tmp/err"; exit $?) 2>/dev/null
 rc=$?
 set -e
 [ $rc -eq 137 ] || fail "the run was not killed (exit $rc): make it longer"
