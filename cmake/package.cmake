@@ -28,9 +28,10 @@ endif()
 #   FM_DEPS_LIBS  plain libraries without pkg-config (Libs.private; the
 #                 CMake package finds each with find_library, but dl and m)
 # libtcc has no .pc, SUNDIALS only a CMake package (IDA: runtime/sim);
-# NLopt (runtime/comp) has both.  tests/cli/install.sh links every object
+# NLopt (runtime/comp) has both; blas for dtrsv (runtime/sim).
+# tests/cli/install.sh links every object
 # of the archive with exactly these, so a missing entry fails there.
-set(FM_DEPS_PC yaml-0.1 libxml-2.0 lapack nlopt)
+set(FM_DEPS_PC yaml-0.1 libxml-2.0 lapack blas nlopt)
 set(FM_DEPS_LIBS sundials_ida tcc dl m)
 set(FM_DEPS_LINK_OPTIONS "")
 if(FM_SANITIZE)
