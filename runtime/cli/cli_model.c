@@ -178,13 +178,14 @@ static int apply_pose(const char *cmd, const fm_model *m, int rigid,
 }
 
 // --param NAME=V
-static int apply_param(const char *cmd, const char *s, const fm_model *m,
-                       double *p)
+int cli_param_set(const fm_model *m, double *p, const char *s, fm_error *err)
 {
     const char *eq = strchr(s, '=');
     char name[FM_NAME_MAX];
-    if (!eq || eq == s || (size_t)(eq - s) >= sizeof name)
-        return cli_usage_error(cmd, "--param wants NAME=VALUE, not '%s'", s);
+    if (!eq || eq == s || (size_t)(eq - s) >= sizeof name) {
+        fm_error_set(err, FM_BADINPUT, "--param %s: want NAME=VALUE", s);
+        return FM_BADINPUT;
+    }
     memcpy(name, s, eq - s);
     name[eq - s] = 0;
     int k = fm_model_param(m, name);
@@ -197,15 +198,28 @@ static int apply_param(const char *cmd, const char *s, const fm_model *m,
             if (r > 0)
                 len += (size_t)r;
         }
-        return cli_usage_error(cmd, "model %s has no parameter '%s' "
-                               "(parameters: %s)", m->name, name,
-                               m->nparam ? list : "none");
+        fm_error_set(err, FM_BADINPUT, "--param: model %s has no parameter "
+                     "'%s' (parameters: %s)", m->name, name,
+                     m->nparam ? list : "none");
+        return FM_BADINPUT;
     }
     double v;
-    if (cli_parse_list(eq + 1, &v, 1) != 1)
-        return cli_usage_error(cmd, "--param %s: '%s' is not a number", name,
-                               eq + 1);
+    if (cli_parse_list(eq + 1, &v, 1) != 1) {
+        fm_error_set(err, FM_BADINPUT, "--param %s: '%s' is not a number",
+                     name, eq + 1);
+        return FM_BADINPUT;
+    }
     p[k] = v;
+    return FM_OK;
+}
+
+// --param for eval and inspect: the message as a usage error
+static int apply_param(const char *cmd, const char *s, const fm_model *m,
+                       double *p)
+{
+    fm_error err = {0};
+    if (cli_param_set(m, p, s, &err) != FM_OK)
+        return cli_usage_error(cmd, "%s", err.msg);
     return 0;
 }
 

@@ -21,6 +21,10 @@ int cli_backend(const char *cmd, const char *s, enum fm_backend *b);
  * other name is read as YAML */
 int cli_read_topo(const char *path, fm_topo *t, fm_error *err);
 
+/* apply one "NAME=V" parameter override to p (the model's parameter
+ * vector); FM_BADINPUT and a message naming the model's parameters */
+int cli_param_set(const fm_model *m, double *p, const char *s, fm_error *err);
+
 /* the state options of eval and inspect, as given */
 typedef struct cli_state {
     const char *q, *qd, *pose; /* NULL: not given                       */

@@ -115,26 +115,9 @@ static int stages_opt(const char *s, fm_comp_cfg *c)
 static int params_opt(const fm_model *m, double *param, const char **pv,
                       int n, fm_error *err)
 {
-    for (int i = 0; i < n; i++) {
-        char name[FM_NAME_MAX], *end;
-        const char *eq = strchr(pv[i], '=');
-        int len = eq ? (int)(eq - pv[i]) : 0;
-        double v = eq ? strtod(eq + 1, &end) : 0;
-        if (!eq || len <= 0 || len >= FM_NAME_MAX || end == eq + 1 || *end) {
-            fm_error_set(err, FM_BADINPUT, "--param %s: want NAME=VALUE",
-                         pv[i]);
+    for (int i = 0; i < n; i++)
+        if (cli_param_set(m, param, pv[i], err))
             return FM_BADINPUT;
-        }
-        memcpy(name, pv[i], len);
-        name[len] = '\0';
-        int k = fm_model_param(m, name);
-        if (k < 0) {
-            fm_error_set(err, FM_BADINPUT, "--param: model '%s' has no "
-                         "parameter '%s'", m->name, name);
-            return FM_BADINPUT;
-        }
-        param[k] = v;
-    }
     return FM_OK;
 }
 

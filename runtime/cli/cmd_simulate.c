@@ -285,27 +285,9 @@ int cmd_simulate(int argc, char **argv)
     if (!(m = fm_model_load(sj.model_file, &lo, &err)) ||
         fm_simrun_init(&run, &sj, m, nodes_path ? &nodes : NULL, &err))
         goto done;
-    for (int i = 0; i < np; i++) { // --param NAME=V, after the job's
-        char name[FM_NAME_MAX];
-        const char *eq = strchr(params[i], '=');
-        char *end;
-        double v = eq ? strtod(eq + 1, &end) : 0;
-        int len = eq ? (int)(eq - params[i]) : 0;
-        if (!eq || len <= 0 || len >= FM_NAME_MAX || *end || end == eq + 1) {
-            fm_error_set(&err, FM_BADINPUT, "--param %s: want NAME=VALUE",
-                         params[i]);
+    for (int i = 0; i < np; i++) // --param NAME=V, after the job's
+        if (cli_param_set(m, run.param, params[i], &err))
             goto done;
-        }
-        memcpy(name, params[i], len);
-        name[len] = '\0';
-        int k = fm_model_param(m, name);
-        if (k < 0) {
-            fm_error_set(&err, FM_BADINPUT, "--param: model '%s' has no "
-                         "parameter '%s'", m->name, name);
-            goto done;
-        }
-        run.param[k] = v;
-    }
     if (fm_mkdir_p(outdir, &err) ||
         fm_path_join(path, sizeof path, outdir, "timeseries.csv") ||
         !(f = fm_out_open(&ot, path, &err)))

@@ -162,7 +162,7 @@ expect_fail 2 "no parameter 'k_bogus'" "$jobs/sim_toolmass_short.yaml" \
     --param k_bogus=1
 expect_fail 2 "want NAME=VALUE" "$jobs/sim_toolmass_short.yaml" \
     --param k_tool_x
-expect_fail 2 "want NAME=VALUE" "$jobs/sim_toolmass_short.yaml" \
+expect_fail 2 "'1e5x' is not a number" "$jobs/sim_toolmass_short.yaml" \
     --param k_tool_x=1e5x
 # a model without a TCP
 grep -v '^tcp:' "$src/models/toolmass.yaml" > "$tmp/notcp.yaml"
