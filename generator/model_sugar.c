@@ -348,24 +348,36 @@ static int add_spring(mreader *r, const ybody *b, int i, double k, double d,
     return 0;
 }
 
-// a massless revolute spring frame about unit axis e, at the parent's origin
+// a massless frame named after b, child of the last body, at off in its
+// frame with parallel axes; its index, or -1 with r->err set
+static int add_frame(mreader *r, const ybody *b, const char *suffix,
+                     const double off[3], enum fm_joint joint)
+{
+    char name[FM_NAME_MAX];
+    if (make_name(r, b, "", b->name, suffix, name))
+        return -1;
+    int parent = r->t->nbody - 1;
+    int i = fm_mr_add_body(r, name, b->node);
+    if (i < 0)
+        return -1;
+    fm_body *x = &r->t->body[i];
+    x->parent = parent;
+    x->joint = joint;
+    memcpy(x->origin_xyz, off, sizeof x->origin_xyz);
+    return i;
+}
+
+// a massless revolute spring frame about unit axis e
 static int add_flex_frame(mreader *r, const ybody *b, const char *suffix,
                           const double e[3], enum fm_flex kind,
                           const double off[3], double k, double d,
                           yaml_node_t *at)
 {
-    char name[FM_NAME_MAX];
-    if (make_name(r, b, "", b->name, suffix, name))
-        return fm_error_code(r->err);
-    int parent = r->t->nbody - 1;
-    int i = fm_mr_add_body(r, name, b->node);
+    int i = add_frame(r, b, suffix, off, FM_JOINT_REVOLUTE);
     if (i < 0)
         return fm_error_code(r->err);
     fm_body *x = &r->t->body[i];
-    x->parent = parent;
-    x->joint = FM_JOINT_REVOLUTE;
     memcpy(x->axis, e, sizeof x->axis);
-    memcpy(x->origin_xyz, off, sizeof x->origin_xyz);
     x->flex = kind;
     return add_spring(r, b, i, k, d, at);
 }
@@ -374,18 +386,8 @@ static int add_flex_frame(mreader *r, const ybody *b, const char *suffix,
 static int add_offset_frame(mreader *r, const ybody *b, const char *suffix,
                             const double off[3])
 {
-    char name[FM_NAME_MAX];
-    if (make_name(r, b, "", b->name, suffix, name))
-        return fm_error_code(r->err);
-    int parent = r->t->nbody - 1;
-    int i = fm_mr_add_body(r, name, b->node);
-    if (i < 0)
-        return fm_error_code(r->err);
-    fm_body *x = &r->t->body[i];
-    x->parent = parent;
-    x->joint = FM_JOINT_FIXED;
-    memcpy(x->origin_xyz, off, sizeof x->origin_xyz);
-    return 0;
+    return add_frame(r, b, suffix, off, FM_JOINT_FIXED) < 0
+               ? fm_error_code(r->err) : 0;
 }
 
 static void put_inertial(fm_body *x, double m, int mp, const double c[3],

@@ -12,34 +12,19 @@
  * what sum |d| is when the counts agree, so eq. 11 stays continuous.
  */
 #include "base/num.h"
+#include "base/stats.h"
 #include "mill/stock_impl.h"
 
 #include <math.h>
 #include <string.h>
 
-/* running sums of one face */
-typedef struct acc {
-    int n;
-    double max_abs, sum2, sum;
-} acc;
-
-/* one deviation into the sums */
-static void acc_add(acc *a, double d)
+/* the statistics of one face's deviations */
+static void acc_done(const fm_acc *a, fm_face_err *e)
 {
-    a->n++;
-    if (fabs(d) > a->max_abs)
-        a->max_abs = fabs(d);
-    a->sum2 += d * d;
-    a->sum += d;
-}
-
-/* the statistics of the sums */
-static void acc_done(const acc *a, fm_face_err *e)
-{
-    e->n = a->n;
+    e->n = (int)a->n;
     e->max_abs = a->max_abs;
-    e->rms = a->n ? sqrt(a->sum2 / a->n) : 0;
-    e->mean = a->n ? a->sum / a->n : 0;
+    e->rms = fm_acc_rms(a);
+    e->mean = fm_acc_mean(a);
 }
 
 /* length of the material in exactly one of the two rays */
@@ -95,7 +80,7 @@ int fm_stock_compare_csv(const fm_stock *actual, const fm_stock *ideal,
             return FM_BADINPUT;
         }
     }
-    acc face[6], all;
+    fm_acc face[6], all;
     memset(face, 0, sizeof face);
     memset(&all, 0, sizeof all);
     for (int a = 0; a < 3; a++) {
@@ -114,8 +99,8 @@ int fm_stock_compare_csv(const fm_stock *actual, const fm_stock *ideal,
                 for (int m = 0; m < 2 * ra->n; m++) {
                     int end = m & 1;
                     double d = end ? va[m] - vi[m] : vi[m] - va[m];
-                    acc_add(&face[2 * a + end], d);
-                    acc_add(&all, d);
+                    fm_acc_add(&face[2 * a + end], d);
+                    fm_acc_add(&all, d);
                     sum_abs += fabs(d);
                     if (csv && (csv_min < 0 || fabs(d) > csv_min)) {
                         locale_t loc = fm_locale_c();

@@ -6,35 +6,19 @@
 #include <string.h>
 
 #include "base/clock.h"
+#include "base/stats.h"
 #include "job/job.h"
 #include "millrun/millrun.h"
 
 //---- statistics ----
 
-typedef struct acc {
-    double sum, sq, min, max;
-    long n;
-} acc;
-
-// one sample into a running min/max/sum
-static void acc_add(acc *a, double v)
-{
-    if (a->n == 0 || v < a->min)
-        a->min = v;
-    if (a->n == 0 || v > a->max)
-        a->max = v;
-    a->sum += v;
-    a->sq += v * v;
-    a->n++;
-}
-
 // mean, rms, min, max of the samples
-static fm_axis_stats acc_done(const acc *a)
+static fm_axis_stats acc_done(const fm_acc *a)
 {
     fm_axis_stats s = {0, 0, 0, 0};
     if (a->n > 0) {
-        s.mean = a->sum / a->n;
-        s.rms = sqrt(a->sq / a->n);
+        s.mean = fm_acc_mean(a);
+        s.rms = fm_acc_rms(a);
         s.min = a->min;
         s.max = a->max;
     }
@@ -117,7 +101,7 @@ int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
         return fm_error_code(err);
     fm_path_cursor cur;
     fm_path_cursor_init(&cur, &j->path);
-    acc all[3] = {{0}}, cut[3] = {{0}};
+    fm_acc all[3] = {{0}}, cut[3] = {{0}};
     long report = r->steps / 50 + 1;
     for (long i = 0; i < r->steps; i++) {
         double t = i * r->dt, phi = i * j->step, x[3], pose[12];
@@ -133,10 +117,10 @@ int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
             return FM_FAIL;
         }
         for (int k = 0; k < 3; k++)
-            acc_add(&all[k], o.force[k]);
+            fm_acc_add(&all[k], o.force[k]);
         if (o.engaged) {
             for (int k = 0; k < 3; k++)
-                acc_add(&cut[k], o.force[k]);
+                fm_acc_add(&cut[k], o.force[k]);
             if (!r->steps_cut)
                 r->t_first_cut = t;
             r->t_last_cut = t;

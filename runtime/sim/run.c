@@ -15,29 +15,13 @@
 
 #include "base/clock.h"
 #include "base/se3.h"
+#include "base/stats.h"
 #include "sim/simjob.h"
 
-typedef struct acc {
-    double max, sq, sum;
-    long n;
-} acc;
-
-// one sample into max |v|, sum of squares, sum
-static void acc_add(acc *a, double v)
+// max |v|, RMS and mean of the samples
+static fm_stat acc_done(const fm_acc *a)
 {
-    a->max = fmax(a->max, fabs(v));
-    a->sq += v * v;
-    a->sum += v;
-    a->n++;
-}
-
-static fm_stat acc_done(const acc *a)
-{
-    fm_stat s = {a->max, 0, 0, a->n};
-    if (a->n) {
-        s.rms = sqrt(a->sq / a->n);
-        s.mean = a->sum / a->n;
-    }
+    fm_stat s = {a->max_abs, fm_acc_rms(a), fm_acc_mean(a), a->n};
     return s;
 }
 
@@ -243,7 +227,7 @@ int fm_simrun_run(fm_simrun *r, fm_simrun_fn fn, void *ctx,
     fm_so3_from_rpy(j->placement + 3, Rpl);
     long nsteps = (long)ceil((r->t_end - c.t0) / c.dt - 1e-9);
     long report = nsteps / 100 + 1;
-    acc an = {0}, a3 = {0};
+    fm_acc an = {0}, a3 = {0};
     fm_sim_out o;
     int rc = FM_OK;
     fm_sim_current(s, &o);
@@ -263,8 +247,8 @@ int fm_simrun_run(fm_simrun *r, fm_simrun_fn fn, void *ctx,
             // none (entry, exit, slotting) has no normal deviation, and
             // zeros would bias the RMS and mean low
             if (st.normal[0] != 0 || st.normal[1] != 0 || st.normal[2] != 0)
-                acc_add(&an, st.dev_n);
-            acc_add(&a3, fm_v3_norm(st.dev));
+                fm_acc_add(&an, st.dev_n);
+            fm_acc_add(&a3, fm_v3_norm(st.dev));
             r->steps_cut++;
         }
         if (fn)
