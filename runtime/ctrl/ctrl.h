@@ -42,6 +42,9 @@ typedef struct fm_ik {
     fm_task task;
     const double *p;   /* parameters (borrowed) */
     double *q;         /* nact: last solution */
+    double *qd, *qdd;  /* nact: its rates (the next call's predictor)  */
+    double t;          /* its time; the rates are valid if have_rates  */
+    int have_rates;
     double *buf;       /* pose, J, Jdqd, LU, work */
     int *piv;
     double tol;        /* position error that ends Newton, m (rad)   */
@@ -49,6 +52,7 @@ typedef struct fm_ik {
     double rcond_min;  /* below: near-singular, an error              */
     double anorm;      /* 1-norm of the last task Jacobian            */
     long newton;       /* iterations so far (statistics)              */
+    long checks;       /* fm_ik_check calls so far                    */
 } fm_ik;
 
 /* p: the parameter vector (borrowed, nparam); q0: the initial guess (nact,
@@ -64,10 +68,16 @@ int fm_ik_solve(fm_ik *ik, const fm_target *x, double t, double *q,
                 double *qd, double *qdd, fm_error *err);
 
 /* the checks of the last solution (qd: its joint rates), cheap enough for
- * every accepted step but not for every residual: the condition of the
- * task Jacobian (its LU is kept), the joint position and velocity limits;
+ * every accepted step but not for every residual: the joint position and
+ * velocity limits at every call, the condition of the task Jacobian (its
+ * LU is kept) at the first and then every FM_IK_COND_EVERY-th call;
  * errors (FM_BADINPUT: the path asks what the robot cannot do) name t */
 int fm_ik_check(fm_ik *ik, const double *qd, double t, fm_error *err);
+
+/* the condition estimate (LAPACK dgecon) costs as much as the rest of a
+ * step's IK; a path approaching a singularity also trips the velocity
+ * check, so a few steps' delay (0.24 ms at 1 deg and 11250 rpm) is safe */
+#define FM_IK_COND_EVERY 16
 
 /* the joint rate (rad/s or m/s) fm_ik_check refuses when the model gives
  * no velocity limit: far beyond any robot drive */

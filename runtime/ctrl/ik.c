@@ -61,7 +61,7 @@ int fm_ik_init(fm_ik *ik, const fm_model *m, const fm_task *task,
     ik->maxit = 50;
     ik->rcond_min = 1e-9;
     size_t nbuf = 12 + 6 * n + 6 + n * n + 6 + 4 * n + m->rigid.nwork + 1;
-    ik->q = calloc(n ? n : 1, sizeof *ik->q);
+    ik->q = calloc(n ? 3 * n : 1, sizeof *ik->q);
     ik->buf = calloc(nbuf, sizeof *ik->buf);
     ik->piv = calloc(2 * n + 1, sizeof *ik->piv);
     if (!ik->q || !ik->buf || !ik->piv) {
@@ -70,6 +70,8 @@ int fm_ik_init(fm_ik *ik, const fm_model *m, const fm_task *task,
         return FM_FAIL;
     }
     memcpy(ik->q, q0, n * sizeof *q0);
+    ik->qd = ik->q + n;
+    ik->qdd = ik->q + 2 * n;
     return FM_OK;
 }
 
@@ -106,6 +108,14 @@ int fm_ik_solve(fm_ik *ik, const fm_target *x, double t, double *q,
     double *kw = wk + 4 * n;
     int *piv = ik->piv;
     double err_max = INFINITY;
+    // start from the last solution moved on by its rates: along a smooth
+    // path the error is then of order jerk dt^3, below tol, and Newton
+    // ends at its first evaluation (one pose, one Jacobian, one LU)
+    if (ik->have_rates) {
+        double dt = t - ik->t;
+        for (int i = 0; i < n; i++)
+            ik->q[i] += dt * (ik->qd[i] + 0.5 * dt * ik->qdd[i]);
+    }
     int it;
     for (it = 0; it <= ik->maxit; it++) {
         rigid_eval(ik, FM_TCP_POSE, ik->q, NULL, pose, kw);
@@ -157,6 +167,10 @@ int fm_ik_solve(fm_ik *ik, const fm_target *x, double t, double *q,
     task_vec(ik, a6, qdd);
     dgetrs_("N", &n, &one, A, &n, piv, qdd, &n, &info);
     memcpy(q, ik->q, n * sizeof *q);
+    memcpy(ik->qd, qd, n * sizeof *qd);
+    memcpy(ik->qdd, qdd, n * sizeof *qdd);
+    ik->t = t;
+    ik->have_rates = 1;
     return FM_OK;
 }
 
@@ -166,7 +180,10 @@ int fm_ik_check(fm_ik *ik, const double *qd, double t, fm_error *err)
     int n = m->nact, info = 0;
     double *A = ik->buf + OFF_J + 6 * n + 6, *wk = A + n * n + 6, rcond;
     // near-singular: the joint rates of a small Cartesian error explode
-    dgecon_("1", &n, A, &n, &ik->anorm, &rcond, wk, ik->piv + n, &info);
+    if (ik->checks++ % FM_IK_COND_EVERY != 0)
+        rcond = INFINITY;
+    else
+        dgecon_("1", &n, A, &n, &ik->anorm, &rcond, wk, ik->piv + n, &info);
     if (info != 0 || rcond < ik->rcond_min) {
         fm_error_set(err, FM_BADINPUT,
                      "t = %.6f s: the Jacobian is near-singular (reciprocal "

@@ -31,6 +31,7 @@
 #include "base/clock.h"
 #include "base/lapack.h"
 #include "base/se3.h"
+#include "sim/nvec.h"
 #include "sim/sim.h"
 
 struct fm_sim {
@@ -45,8 +46,9 @@ struct fm_sim {
     double *Q, *Q0, *Q1;   /* n: the applied wrench's generalized force,
                               that of the last two accepted steps        */
     double *Ks, *Ds;       /* n n: -dF_spring/dq, -dF_spring/dqd         */
-    double *S, *Mf, *Df;   /* nf nf: the factor in use, M_ff, D_ff       */
-    double *Sk[2];         /* nf nf: two factors, for two values of cj   */
+    double *S, *C, *Df;    /* nf nf: the factor in use, its cj M + D, D   */
+    double *Sk[2], *Ck[2]; /* nf nf: two factors (for two values of cj)
+                              and their cj M_ff + D_ff                    */
     double *J, *work, *tmp;
     /* controller */
     fm_ik ik;
@@ -254,13 +256,14 @@ static int ls_setup(fm_sim *s, double cj, int k)
     s->k->fn[FM_MASS](s->q, NULL, s->c.param, s->Mh, s->work);
     double *Kf = s->tmp;
     s->S = s->Sk[k];
+    s->C = s->Ck[k];
     stiff_blocks(s, Kf, s->Df);
     for (int i = 0; i < nf; i++)
         for (int j = 0; j < nf; j++) {
             double m = s->Mh[s->free_dof[i] * n + s->free_dof[j]];
-            s->Mf[i * nf + j] = m;
-            s->S[i * nf + j] = cj * cj * m + cj * s->Df[i * nf + j] +
-                               Kf[i * nf + j];
+            double c = cj * m + s->Df[i * nf + j];
+            s->C[i * nf + j] = c;
+            s->S[i * nf + j] = cj * c + Kf[i * nf + j];
         }
     dpotrf_("L", &nf, s->S, &nf, &info);
     s->cj = s->cjk[k] = info == 0 ? cj : 0;
@@ -290,6 +293,7 @@ static int pick_factor(fm_sim *s)
             s->usek[k] < FM_LS_MAX_USE) {
             s->slot = k;
             s->S = s->Sk[k];
+            s->C = s->Ck[k];
             s->cj = s->cjk[k];
             s->usek[k]++;
             return 0;
@@ -316,9 +320,9 @@ static int ls_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector xv,
     double *r = s->tmp;
     for (int i = 0; i < nf; i++) {
         double acc = bvv[i];
-        const double *Mi = s->Mf + i * nf, *Di = s->Df + i * nf;
+        const double *Ci = s->C + i * nf;
         for (int j = 0; j < nf; j++)
-            acc += (cj * Mi[j] + Di[j]) * bq[j];
+            acc += Ci[j] * bq[j];
         r[i] = acc;
     }
     // L L^T r = rhs: two triangular solves (dpotrs would call dtrsm, whose
@@ -489,7 +493,7 @@ static void ida_error(int code, const char *module, const char *fn,
 static int allocate(fm_sim *s)
 {
     int n = s->n, na = s->na, nf = s->nf;
-    size_t nd = 3 * n + (n * n + n) + 6 * n + 2 * n * n + 4 * nf * nf +
+    size_t nd = 3 * n + (n * n + n) + 6 * n + 2 * n * n + 5 * nf * nf +
                 6 * n + s->k->nwork + (n * n > 2 * n ? n * n : 2 * n) +
                 3 * na + na + na * na + 16;
     double *b = calloc(nd, sizeof *b);
@@ -514,7 +518,8 @@ static int allocate(fm_sim *s)
     s->Ds = b, b += n * n;
     s->Sk[0] = s->S = b, b += nf * nf;
     s->Sk[1] = b, b += nf * nf;
-    s->Mf = b, b += nf * nf;
+    s->Ck[0] = s->C = b, b += nf * nf;
+    s->Ck[1] = b, b += nf * nf;
     s->Df = b, b += nf * nf;
     s->J = b, b += 6 * n;
     s->work = b, b += s->k->nwork;
@@ -694,6 +699,11 @@ fm_sim *fm_sim_new(const fm_sim_cfg *cfg, fm_error *err)
         at[i] = cfg->atol_q;
         at[nf + i] = cfg->atol_v;
     }
+    // IDA's predictor and error estimates are linear combinations of the
+    // history vectors: one pass each (fused) instead of chains of pairwise
+    // sums, with lean loops in place of the library's (sim/nvec.h)
+    fm_nvec_lean(s->y);
+    fm_nvec_lean(s->yp);
     s->ida = IDACreate(s->sun);
     s->ls = ls_new(s);
     if (!s->ida || !s->ls || IDAInit(s->ida, residual, cfg->t0, s->y, s->yp) ||
