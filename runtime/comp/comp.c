@@ -11,6 +11,7 @@
  */
 #include <math.h>
 #include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -28,13 +29,15 @@ void fm_comp_cfg_defaults(fm_comp_cfg *c)
     c->max_reposition = 8;
     c->stall = 0.02;
     c->threshold = 10e-6;
-    c->max_insert = 4;
+    c->max_insert = 32;
+    c->max_mirror = 4;
     c->method = FM_COMP_LBFGS;
     c->max_iter = 8;
     c->bound_pos = 0.5e-3;
     c->bound_vel = 5e-3;
     c->fd_pos = 1e-6;
     c->fd_vel = 1e-5;
+    c->rejoin = 1e-5;
 }
 
 int fm_comp_cfg_check(const fm_comp_cfg *c, fm_error *err)
@@ -42,7 +45,8 @@ int fm_comp_cfg_check(const fm_comp_cfg *c, fm_error *err)
     const char *bad = NULL;
     if (!(c->threshold >= 0))
         bad = "threshold must be >= 0";
-    else if (c->max_reposition < 0 || c->max_insert < 0 || c->max_iter < 0)
+    else if (c->max_reposition < 0 || c->max_insert < 0 || c->max_iter < 0 ||
+             c->max_mirror < 0)
         bad = "iteration counts must be >= 0";
     else if (!(c->stall >= 0 && c->stall < 1))
         bad = "stall must be in [0, 1)";
@@ -51,6 +55,8 @@ int fm_comp_cfg_check(const fm_comp_cfg *c, fm_error *err)
     else if (!(c->fd_pos > 0 && c->fd_pos < c->bound_pos) ||
              !(c->fd_vel > 0 && c->fd_vel < c->bound_vel))
         bad = "finite-difference steps must be > 0 and inside the bounds";
+    else if (!(c->rejoin >= 0 && c->rejoin < 1))
+        bad = "rejoin must be in [0, 1)";
     else if (!(c->margin >= 0) || c->threads < 0)
         bad = "margin and threads must be >= 0";
     if (bad) {
@@ -133,35 +139,53 @@ typedef struct comp {
     fm_comp_result *res;
     const fm_progress *prog;
     int threads, stage;
+    const fm_simrun *proto; /* prepared run the simulations copy, or NULL */
 } comp;
 
+/* a windowed run stops after FM_COMP_QUIET steps within cfg.rejoin of
+ * its largest difference from the base run */
+#define FM_COMP_QUIET 1000
+
+// the cost of eq. 8 over a record
+static double rec_cost(const rec *r)
+{
+    double cost = 0;
+    for (long k = 0; k < r->n; k++)
+        if (r->in[k]) {
+            const double *d = r->dev + 3 * k;
+            cost += d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        }
+    return cost;
+}
+
 // simulate nodes tr: the cost and statistics into ev, the error of every
-// step into rc (may be NULL); surface: also the dexel surface error
-static int simulate(const comp *c, const fm_traj *tr, rec *rc,
-                    fm_comp_eval *ev, int surface, fm_error *err)
+// step into rc (may be NULL); surface: also the dexel surface error.
+// keep (may be NULL) receives the run itself, with checkpoints at the
+// nck steps ck_at, for the caller to free
+static int simulate_keep(const comp *c, const fm_traj *tr, rec *rc,
+                         fm_comp_eval *ev, int surface, const long *ck_at,
+                         int nck, fm_simrun *keep, fm_error *err)
 {
     fm_simrun r;
     rec local = {0};
     rec *out = rc ? rc : &local;
     memset(out, 0, sizeof *out);
-    int code = fm_simrun_init(&r, c->sj, c->m, tr, err);
+    int code = c->proto ? fm_simrun_init_like(&r, c->proto, tr, err)
+                        : fm_simrun_init(&r, c->sj, c->m, tr, err);
     if (code != FM_OK)
         return code;
     memcpy(r.param, c->param, c->m->nparam * sizeof *c->param);
+    r.restart_every = FM_COMP_RESTART;
+    r.ckpt_at = ck_at;
+    r.nckpt_at = nck;
     code = fm_simrun_run(&r, record, out, NULL, err);
     if (code == FM_OK && out->n != r.steps) {
         fm_error_set(err, FM_FAIL, "out of memory (compensation records)");
         code = FM_FAIL;
     }
     if (code == FM_OK) {
-        double cost = 0;
-        for (long k = 0; k < out->n; k++)
-            if (out->in[k]) {
-                const double *d = out->dev + 3 * k;
-                cost += d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            }
         memset(ev, 0, sizeof *ev);
-        ev->cost = cost;
+        ev->cost = rec_cost(out);
         ev->dev_n = r.dev_n;
         ev->dev_3d = r.dev_3d;
         if (surface) {
@@ -171,10 +195,131 @@ static int simulate(const comp *c, const fm_traj *tr, rec *rc,
             ev->surf_max = diff.all.max_abs;
         }
     }
-    fm_simrun_free(&r);
+    r.ckpt_at = NULL;
+    if (keep && code == FM_OK)
+        *keep = r;
+    else
+        fm_simrun_free(&r);
     if (!rc)
         rec_free(&local);
     return code;
+}
+
+static int simulate(const comp *c, const fm_traj *tr, rec *rc,
+                    fm_comp_eval *ev, int surface, fm_error *err)
+{
+    return simulate_keep(c, tr, rc, ev, surface, NULL, 0, NULL, err);
+}
+
+//---- windowed runs from checkpoints ----
+
+/* A perturbed run for a finite difference, resumed from a checkpoint of
+ * the base run taken before the perturbed node's segment begins: before
+ * it, the two runs are the same.  It records the error of its steps after
+ * the checkpoint and stops once it has rejoined the base: past the
+ * perturbed segments, for FM_COMP_QUIET steps in a row, its error differs
+ * from the base's by less than FM_COMP_REJOIN times the largest
+ * difference seen.  Beyond that the base's error stands for it. */
+typedef struct win {
+    const rec *base;
+    long k0;            /* the checkpoint's step (-1: none, a full run) */
+    long kmin;          /* no stop before this step                     */
+    long n, cap;
+    double *dev;        /* 3 per step: steps k0 + 1 .. k0 + n           */
+    double peak;        /* largest difference from the base             */
+    long quiet;         /* steps in a row below the rejoin threshold    */
+    double rejoin;      /* the threshold, relative to peak (0: never)   */
+    int stop;
+} win;
+
+static void win_record(void *ctx, const fm_simrun *r, const fm_simrun_step *st)
+{
+    (void)r;
+    win *w = ctx;
+    long k = st->k;
+    if (k <= w->k0 || k >= w->base->n)
+        return;
+    if (w->n == w->cap) {
+        long cap = w->cap ? 2 * w->cap : 4096;
+        double *d = realloc(w->dev, 3 * cap * sizeof *d);
+        if (!d) {
+            w->stop = -1; // out of memory: reported by the caller
+            return;
+        }
+        w->dev = d, w->cap = cap;
+    }
+    memcpy(w->dev + 3 * w->n++, st->dev, sizeof st->dev);
+    const double *b = w->base->dev + 3 * k;
+    double d = fmax(fabs(st->dev[0] - b[0]),
+                    fmax(fabs(st->dev[1] - b[1]), fabs(st->dev[2] - b[2])));
+    w->peak = fmax(w->peak, d);
+    if (k < w->kmin || w->rejoin <= 0)
+        return;
+    w->quiet = d <= w->rejoin * w->peak ? w->quiet + 1 : 0;
+    if (w->quiet >= FM_COMP_QUIET)
+        w->stop = 1;
+}
+
+typedef struct wjob {
+    const fm_traj *tr;
+    const fm_sim *ck;   /* NULL: from the start */
+    win w;
+    fm_error err;
+} wjob;
+
+typedef struct wbatch {
+    const comp *c;
+    wjob *job;
+    int n, next;
+    pthread_mutex_t lock;
+} wbatch;
+
+static void *wbatch_worker(void *arg)
+{
+    wbatch *b = arg;
+    for (;;) {
+        pthread_mutex_lock(&b->lock);
+        int i = b->next++;
+        pthread_mutex_unlock(&b->lock);
+        if (i >= b->n)
+            return NULL;
+        wjob *j = &b->job[i];
+        fm_simrun r;
+        if (fm_simrun_init_like(&r, b->c->proto, j->tr, &j->err) != FM_OK)
+            continue;
+        r.stop = &j->w.stop;
+        r.restart_every = FM_COMP_RESTART;
+        if (j->ck)
+            fm_simrun_resume(&r, j->ck, win_record, &j->w, &j->err);
+        else
+            fm_simrun_run(&r, win_record, &j->w, NULL, &j->err);
+        if (j->w.stop < 0 && j->err.code == FM_OK)
+            fm_error_set(&j->err, FM_FAIL, "out of memory (window)");
+        fm_simrun_free(&r);
+    }
+}
+
+// the windowed runs of n jobs on the worker threads; the first error wins
+static int run_windows(comp *c, wjob *job, int n, fm_error *err)
+{
+    wbatch b = {c, job, n, 0, PTHREAD_MUTEX_INITIALIZER};
+    int nt = c->threads < n ? c->threads : n;
+    pthread_t th[64];
+    int started = 0;
+    for (; started < nt - 1 && started < 64; started++)
+        if (pthread_create(&th[started], NULL, wbatch_worker, &b))
+            break;
+    wbatch_worker(&b);
+    for (int i = 0; i < started; i++)
+        pthread_join(th[i], NULL);
+    pthread_mutex_destroy(&b.lock);
+    c->res->sims += n;
+    for (int i = 0; i < n; i++)
+        if (job[i].err.code != FM_OK) {
+            fm_error_set(err, job[i].err.code, "%s", job[i].err.msg);
+            return job[i].err.code;
+        }
+    return FM_OK;
 }
 
 //---- parallel batches ----
@@ -186,6 +331,7 @@ typedef struct batch {
     fm_comp_eval *ev;  /* n */
     fm_error *err;     /* n */
     int n, next;
+    int surface;       /* also the dexel surface error */
     pthread_mutex_t lock;
 } batch;
 
@@ -198,21 +344,36 @@ static void *batch_worker(void *arg)
         pthread_mutex_unlock(&b->lock);
         if (i >= b->n)
             return NULL;
-        simulate(b->c, &b->tr[i], b->rc ? &b->rc[i] : NULL, &b->ev[i], 0,
-                 &b->err[i]);
+        simulate(b->c, &b->tr[i], b->rc ? &b->rc[i] : NULL, &b->ev[i],
+                 b->surface, &b->err[i]);
     }
 }
 
+// one point of the cost history (lost, not fatal, without memory)
+static void hist_add(comp *c, double cost)
+{
+    fm_comp_result *r = c->res;
+    if (r->nhist == r->caphist) {
+        int cap = r->caphist ? 2 * r->caphist : 64;
+        fm_comp_hist *h = realloc(r->hist, cap * sizeof *h);
+        if (!h)
+            return;
+        r->hist = h, r->caphist = cap;
+    }
+    r->hist[r->nhist++] = (fm_comp_hist){c->stage, cost};
+}
+
 // simulate n node sets on the worker threads; the first error wins
-static int run_batch(comp *c, const fm_traj *tr, rec *rc, fm_comp_eval *ev,
-                     int n, fm_error *err)
+static int run_batch_s(comp *c, const fm_traj *tr, rec *rc,
+                       fm_comp_eval *ev, int n, int surface, fm_error *err)
 {
     fm_error *errs = calloc(n, sizeof *errs);
     if (!errs) {
         fm_error_set(err, FM_FAIL, "out of memory");
         return FM_FAIL;
     }
-    batch b = {c, tr, rc, ev, errs, n, 0, PTHREAD_MUTEX_INITIALIZER};
+    batch b = {c, tr, rc, ev, errs, n, 0, surface,
+               PTHREAD_MUTEX_INITIALIZER};
     int nt = c->threads < n ? c->threads : n;
     pthread_t th[64];
     int started = 0;
@@ -231,25 +392,24 @@ static int run_batch(comp *c, const fm_traj *tr, rec *rc, fm_comp_eval *ev,
     free(errs);
     pthread_mutex_destroy(&b.lock);
     c->res->sims += n;
-    for (int i = 0; i < n && code == FM_OK; i++) {
-        fm_comp_result *r = c->res;
-        if (r->nhist == r->caphist) {
-            int cap = r->caphist ? 2 * r->caphist : 64;
-            fm_comp_hist *h = realloc(r->hist, cap * sizeof *h);
-            if (!h)
-                break;
-            r->hist = h, r->caphist = cap;
-        }
-        r->hist[r->nhist++] = (fm_comp_hist){c->stage, ev[i].cost};
-    }
+    for (int i = 0; i < n && code == FM_OK; i++)
+        hist_add(c, ev[i].cost);
     return code;
 }
 
-// one simulation, counted
+// simulations for a gradient: the cost, no surface error
+static int run_batch(comp *c, const fm_traj *tr, rec *rc, fm_comp_eval *ev,
+                     int n, fm_error *err)
+{
+    return run_batch_s(c, tr, rc, ev, n, 0, err);
+}
+
+// one simulation of a candidate, counted, with its surface error (the
+// comparison of the workpieces costs about 1% of the run)
 static int sim1(comp *c, const fm_traj *tr, rec *rc, fm_comp_eval *ev,
                 fm_error *err)
 {
-    return run_batch(c, tr, rc, ev, 1, err);
+    return run_batch_s(c, tr, rc, ev, 1, 1, err);
 }
 
 static void progress(const comp *c, const char *stage, double done,
@@ -298,6 +458,47 @@ static int section_mean(const rec *r, double t0, double t1, double e[3])
     for (int i = 0; i < 3 && n; i++)
         e[i] /= n;
     return n > 0;
+}
+
+// the error near t, smoothed: a least-squares line through the recorded
+// steps within +-w/2 of t (w: a few spindle revolutions, so that the
+// tooth-passing ripple, which no path correction can follow, averages
+// out); its value e and slope ed at t
+static void fit_at(const rec *r, double t, double w, double e[3],
+                   double ed[3])
+{
+    long lo = 0, hi = r->n;
+    while (lo < hi) { // first step at or after t - w/2
+        long mid = (lo + hi) / 2;
+        if (r->t[mid] < t - 0.5 * w)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    double st = 0, se[3] = {0, 0, 0};
+    long n = 0, k1;
+    for (k1 = lo; k1 < r->n && r->t[k1] <= t + 0.5 * w; k1++) {
+        st += r->t[k1] - t;
+        for (int i = 0; i < 3; i++)
+            se[i] += r->dev[3 * k1 + i];
+        n++;
+    }
+    if (n < 3) {
+        dev_at(r, t, e);
+        ed[0] = ed[1] = ed[2] = 0;
+        return;
+    }
+    double tm = st / n, stt = 0, ste[3] = {0, 0, 0};
+    for (long k = lo; k < k1; k++) {
+        double d = r->t[k] - t - tm;
+        stt += d * d;
+        for (int i = 0; i < 3; i++)
+            ste[i] += d * (r->dev[3 * k + i] - se[i] / n);
+    }
+    for (int i = 0; i < 3; i++) {
+        ed[i] = stt > 0 ? ste[i] / stt : 0;
+        e[i] = se[i] / n - ed[i] * tm;
+    }
 }
 
 // move node i by -e (position only)
@@ -364,27 +565,72 @@ static void take(fm_traj *cur, rec *cur_rec, fm_comp_eval *cur_ev,
 
 //---- stages 1 to 3 ----
 
+// the smoothing window of fit_at: two spindle revolutions
+static double fit_window(const comp *c)
+{
+    return 2 * 60 / c->sj->job.rpm;
+}
+
+// the nodes moved by -alpha times the error at their times, smoothed
+// over the tooth-passing ripple.  Only positions: mirroring the error's
+// rate into the node velocities too was measured worse on the TX200
+// (sparse nodes carry a local slope over a whole segment, and the entry
+// transient's slope is not the response to a velocity change).
+static int mirrored(const comp *c, const fm_traj *cur, const rec *rc,
+                    double alpha, fm_traj *cand, fm_error *err)
+{
+    int code = fm_traj_copy(cand, cur, err);
+    for (int i = 0; i < cand->n && code == FM_OK; i++) {
+        double e[3], ed[3];
+        fit_at(rc, cand->node[i].t, fit_window(c), e, ed);
+        mask_task(c, e);
+        fm_traj_node nd = cand->node[i];
+        for (int k = 0; k < 3; k++)
+            nd.p[k] -= alpha * e[k];
+        code = fm_traj_set_node(cand, i, &nd, err);
+    }
+    return code;
+}
+
+// mirroring rounds, each the full move, then half, then a quarter, until
+// one lowers the cost; rounds repeat while the gain is above stall.
+// Returns the rounds accepted, -1 on failure.
+static int mirror_rounds(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
+                         int rounds, fm_error *err)
+{
+    int kept = 0;
+    for (int it = 0; it < rounds; it++) {
+        int better = 0;
+        double gain = 0;
+        for (double alpha = 1; alpha > 0.2 && !better; alpha *= 0.5) {
+            fm_traj cand = {0};
+            rec crec = {0};
+            fm_comp_eval cev;
+            int code = mirrored(c, cur, rc, alpha, &cand, err);
+            if (code == FM_OK)
+                code = sim1(c, &cand, &crec, &cev, err);
+            if (code == FM_OK && cev.cost < ev->cost) {
+                better = 1;
+                gain = 1 - cev.cost / ev->cost;
+                take(cur, rc, ev, &cand, &crec, &cev);
+                kept++;
+            }
+            fm_traj_free(&cand);
+            rec_free(&crec);
+            if (code != FM_OK)
+                return -1;
+        }
+        if (!better || gain < c->cfg->stall)
+            break;
+    }
+    return kept;
+}
+
+// stage 1, the paper's mirroring: one round
 static int stage_mirror(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
                         fm_error *err)
 {
-    fm_traj cand = {0};
-    rec crec = {0};
-    fm_comp_eval cev;
-    int code = fm_traj_copy(&cand, cur, err);
-    for (int i = 0; i < cand.n && code == FM_OK; i++) {
-        double e[3];
-        dev_at(rc, cand.node[i].t, e);
-        mask_task(c, e);
-        code = shift_node(&cand, i, e, err);
-    }
-    if (code == FM_OK)
-        code = sim1(c, &cand, &crec, &cev, err);
-    int acc = code == FM_OK && cev.cost < ev->cost;
-    if (acc)
-        take(cur, rc, ev, &cand, &crec, &cev);
-    fm_traj_free(&cand);
-    rec_free(&crec);
-    return code;
+    return mirror_rounds(c, cur, rc, ev, 1, err) < 0 ? FM_FAIL : FM_OK;
 }
 
 // the nodes moved by -alpha times their section's mean error: node i by
@@ -452,72 +698,91 @@ static int reposition(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
     return kept;
 }
 
-// the largest in-matter error and its time
-// (away from the nodes: a node cannot be inserted where one is)
-static double worst(const rec *r, const fm_traj *tr, double *t)
+// the largest in-matter error over [t0, t1) and its time, away from the
+// nodes (not within 10 steps of one: a node cannot go where one is);
+// -1 if there is no such step
+static double worst_in(const rec *r, const fm_traj *tr, double t0,
+                       double t1, double *t)
 {
     double best = -1, gap = r->n > 1 ? 10 * (r->t[1] - r->t[0]) : 0;
     int j = 0;
-    for (long k = 0; k < r->n; k++)
-        if (r->in[k]) {
-            while (j + 1 < tr->n && tr->node[j + 1].t <= r->t[k])
-                j++;
-            if (fabs(r->t[k] - tr->node[j].t) < gap ||
-                (j + 1 < tr->n && fabs(tr->node[j + 1].t - r->t[k]) < gap))
-                continue;
-            const double *d = r->dev + 3 * k;
-            double v = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-            if (v > best)
-                best = v, *t = r->t[k];
-        }
+    for (long k = 0; k < r->n; k++) {
+        if (!r->in[k] || r->t[k] < t0 || r->t[k] >= t1)
+            continue;
+        while (j + 1 < tr->n && tr->node[j + 1].t <= r->t[k])
+            j++;
+        if (fabs(r->t[k] - tr->node[j].t) < gap ||
+            (j + 1 < tr->n && fabs(tr->node[j + 1].t - r->t[k]) < gap))
+            continue;
+        const double *d = r->dev + 3 * k;
+        double v = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (v > best)
+            best = v, *t = r->t[k];
+    }
     return best;
 }
 
+// Stage 3.  A round inserts, in every section whose largest error in
+// matter is above the threshold, one node where that error is largest
+// (on the curve, which it leaves unchanged), then mirrors all nodes again
+// until the gain stalls: the nodes go only where the error asks for them,
+// and a round costs a few simulations however many sections it refines
+// (one node per simulation, as in the paper, would cost the TX200 a
+// minute per node).  Rounds end at the threshold, at max_insert nodes,
+// or when a round does not lower the cost.
 static int stage_insert(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
                         fm_error *err)
 {
-    for (int added = 0; added < c->cfg->max_insert; added++) {
-        double t = 0;
-        if (worst(rc, cur, &t) <= c->cfg->threshold)
-            break;
+    while (c->res->nodes_added < c->cfg->max_insert) {
         fm_traj cand = {0};
-        rec crec = {0};
         fm_comp_eval cev = *ev;
-        int idx;
         if (fm_traj_copy(&cand, cur, err) != FM_OK)
             return FM_FAIL;
-        int n0 = cand.n;
-        if (fm_traj_insert(&cand, t, &idx, err) != FM_OK || cand.n == n0) {
+        // the times first, from the current nodes' sections, then insert
+        int room = c->cfg->max_insert - c->res->nodes_added, nt = 0;
+        double *ts = malloc((cur->n + 1) * sizeof *ts);
+        if (!ts) {
             fm_traj_free(&cand);
-            fm_error_reset(err);
-            break; // a node is already there, or it cannot be inserted
-        }
-        // the insertion leaves the curve unchanged; the new node then
-        // mirrors the error at its time, the fix where it is largest
-        double e[3];
-        dev_at(rc, t, e);
-        mask_task(c, e);
-        if (shift_node(&cand, idx, e, err) != FM_OK ||
-            sim1(c, &cand, &crec, &cev, err) != FM_OK) {
-            fm_traj_free(&cand);
-            rec_free(&crec);
+            fm_error_set(err, FM_FAIL, "out of memory");
             return FM_FAIL;
         }
-        if (reposition(c, &cand, &crec, &cev, err) < 0) {
+        for (int i = 0; i + 1 < cur->n && nt < room; i++) {
+            double t = 0;
+            if (worst_in(rc, cur, cur->node[i].t, cur->node[i + 1].t, &t) >
+                c->cfg->threshold)
+                ts[nt++] = t;
+        }
+        int added = 0;
+        for (int i = 0; i < nt; i++) {
+            int n0 = cand.n;
+            if (fm_traj_insert(&cand, ts[i], NULL, err) != FM_OK) {
+                fm_error_reset(err);
+                continue; // too close to a node to be inserted
+            }
+            added += cand.n - n0;
+        }
+        free(ts);
+        int kept = 0;
+        if (added > 0) {
+            // the curve is unchanged: the current run is the new nodes' run
+            if (mirror_rounds(c, &cand, rc, &cev, c->cfg->max_mirror,
+                              err) < 0) {
+                fm_traj_free(&cand);
+                return FM_FAIL;
+            }
+            kept = cev.cost < ev->cost;
+        }
+        progress(c, "insert", c->res->nodes_added + added,
+                 c->cfg->max_insert);
+        if (kept) {
+            fm_traj_free(cur);
+            *cur = cand;
+            *ev = cev;
+            c->res->nodes_added += added;
+        } else {
             fm_traj_free(&cand);
-            rec_free(&crec);
-            return FM_FAIL;
-        }
-        progress(c, "insert", added + 1, c->cfg->max_insert);
-        int better = cev.cost < ev->cost;
-        if (better) {
-            take(cur, rc, ev, &cand, &crec, &cev);
-            c->res->nodes_added++;
-        }
-        fm_traj_free(&cand);
-        rec_free(&crec);
-        if (!better)
             break;
+        }
     }
     return FM_OK;
 }
@@ -544,6 +809,7 @@ typedef struct opt {
     rec base_rec;  /* GN: the run at the last gradient's point  */
     long nres;
     int evals;
+    long steps_run, steps_full; /* windowed runs' steps, and full runs' */
     fm_error *err;
     int failed;
 } opt;
@@ -598,75 +864,202 @@ static int make_vars(opt *o, const rec *rc, fm_error *err)
     return FM_OK;
 }
 
-// cost at x and, if g, its gradient by forward differences: nv + 1
-// simulations in one parallel batch; J (GN) receives the sensitivities
+// keep the run at x if it is the best seen (takes tr and rc)
+static void keep_best(opt *o, fm_traj *tr, rec *rc, const fm_comp_eval *ev)
+{
+    if (ev->cost < o->best_ev.cost) {
+        fm_traj_free(&o->best);
+        o->best = *tr;
+        memset(tr, 0, sizeof *tr);
+        rec_free(&o->best_rec);
+        o->best_rec = *rc;
+        memset(rc, 0, sizeof *rc);
+        o->best_ev = *ev;
+    }
+}
+
+// a copy of record a into b
+static int rec_copy(rec *b, const rec *a)
+{
+    memset(b, 0, sizeof *b);
+    b->t = malloc((a->n + 1) * sizeof *b->t);
+    b->dev = malloc((3 * a->n + 1) * sizeof *b->dev);
+    b->in = malloc(a->n + 1);
+    if (!b->t || !b->dev || !b->in) {
+        rec_free(b);
+        return FM_FAIL;
+    }
+    memcpy(b->t, a->t, a->n * sizeof *b->t);
+    memcpy(b->dev, a->dev, 3 * a->n * sizeof *b->dev);
+    memcpy(b->in, a->in, a->n);
+    b->n = b->cap = a->n;
+    b->nres = a->nres;
+    return FM_OK;
+}
+
+// the step index at time t of a record (the last step at or before t)
+static long step_at(const rec *r, double t)
+{
+    long lo = 0, hi = r->n - 1;
+    if (r->n == 0 || t < r->t[0])
+        return -1;
+    while (lo < hi) {
+        long mid = (lo + hi + 1) / 2;
+        if (r->t[mid] <= t)
+            lo = mid;
+        else
+            hi = mid - 1;
+    }
+    return lo;
+}
+
+/* Cost at x and, if g, its gradient by forward differences.  The base run
+ * at x keeps checkpoints; each perturbed run (variable j moves node i,
+ * which changes the path on [t_i-1, t_i+1] only) resumes from the last
+ * checkpoint before t_i-1 and stops once it has rejoined the base (win),
+ * all in one parallel batch.  J (Gauss-Newton) receives the residuals'
+ * sensitivities, zero outside each run's window. */
 static int cost_and_grad(opt *o, const double *x, double *f, double *g,
                          fm_error *err)
 {
-    int n = g ? o->nv + 1 : 1;
-    fm_traj *tr = calloc(n, sizeof *tr);
-    rec *rc = calloc(n, sizeof *rc);
-    fm_comp_eval *ev = calloc(n, sizeof *ev);
-    double *xp = malloc((o->nv + 1) * sizeof *xp);
-    int code = tr && rc && ev && xp ? FM_OK : FM_FAIL;
+    comp *c = o->c;
+    fm_traj tr0 = {0};
+    rec rc0 = {0};
+    fm_comp_eval ev0;
+    if (!g) {
+        int code = apply(o, x, &tr0, err);
+        if (code == FM_OK)
+            code = sim1(c, &tr0, &rc0, &ev0, err);
+        if (code == FM_OK) {
+            *f = ev0.cost;
+            o->evals++;
+            keep_best(o, &tr0, &rc0, &ev0);
+        }
+        fm_traj_free(&tr0);
+        rec_free(&rc0);
+        return code;
+    }
+    int nv = o->nv, nck = 0;
+    long *kc = calloc(nv + 1, sizeof *kc), *ck = calloc(nv + 1, sizeof *ck);
+    wjob *job = calloc(nv + 1, sizeof *job);
+    fm_traj *tr = calloc(nv + 1, sizeof *tr);
+    double *xp = malloc((nv + 1) * sizeof *xp);
+    fm_simrun base;
+    int have_base = 0;
+    int code = kc && ck && job && tr && xp ? FM_OK : FM_FAIL;
     if (code != FM_OK)
         fm_error_set(err, FM_FAIL, "out of memory");
-    for (int i = 0; i < n && code == FM_OK; i++) {
-        memcpy(xp, x, o->nv * sizeof *xp);
-        if (i > 0)
-            xp[i - 1] += o->v[i - 1].h;
-        code = apply(o, xp, &tr[i], err);
+    if (code == FM_OK)
+        code = apply(o, x, &tr0, err);
+    // the checkpoint of each variable: the last restart at or before the
+    // start of its node's first segment; the distinct ones, ascending
+    const fm_traj *nodes = o->base;
+    double dt = c->sj->job.step / (c->sj->job.rpm * 2 * M_PI / 60);
+    for (int j = 0; j < nv && code == FM_OK; j++) {
+        int i = o->v[j].node;
+        double ta = nodes->node[i > 0 ? i - 1 : 0].t - nodes->node[0].t;
+        long k = (long)floor(ta / dt * (1 - 1e-12));
+        kc[j] = k / FM_COMP_RESTART * FM_COMP_RESTART;
+        if (kc[j] <= 0)
+            kc[j] = -1;
+        int seen = 0;
+        for (int q = 0; q < nck; q++)
+            seen |= ck[q] == kc[j];
+        if (kc[j] > 0 && !seen)
+            ck[nck++] = kc[j];
+    }
+    for (int a = 1; a < nck; a++) // insertion sort: nck is small
+        for (int b = a; b > 0 && ck[b - 1] > ck[b]; b--) {
+            long t = ck[b];
+            ck[b] = ck[b - 1], ck[b - 1] = t;
+        }
+    if (code == FM_OK) {
+        code = simulate_keep(c, &tr0, &rc0, &ev0, 0, ck, nck, &base, err);
+        have_base = code == FM_OK;
+        if (have_base) {
+            c->res->sims++;
+            hist_add(c, ev0.cost);
+        }
+    }
+    for (int j = 0; j < nv && code == FM_OK; j++) {
+        memcpy(xp, x, nv * sizeof *xp);
+        xp[j] += o->v[j].h;
+        code = apply(o, xp, &tr[j], err);
+        int i = o->v[j].node;
+        double tb = nodes->node[i + 1 < nodes->n ? i + 1 : i].t;
+        job[j].tr = &tr[j];
+        job[j].w.base = &rc0;
+        job[j].w.k0 = kc[j];
+        job[j].w.kmin = step_at(&rc0, tb) + 1;
+        job[j].w.rejoin = c->cfg->rejoin;
+        for (int q = 0; q < nck && kc[j] > 0; q++)
+            if (ck[q] == kc[j])
+                job[j].ck = base.ckpt[q];
     }
     if (code == FM_OK)
-        code = run_batch(o->c, tr, rc, ev, n, err);
+        code = run_windows(c, job, nv, err);
     if (code == FM_OK) {
-        *f = ev[0].cost;
+        *f = ev0.cost;
         o->evals++;
-        for (int j = 0; g && j < o->nv; j++)
-            g[j] = (ev[j + 1].cost - ev[0].cost) / o->v[j].h;
-        if (g && o->J) { // residual sensitivities, in-matter steps only
-            rec_free(&o->base_rec);
-            o->base_rec = rc[0];
-            // the base run stays in rc[0] for the best-so-far test below:
-            // copy its arrays rather than share them
-            rc[0].t = malloc(rc[0].n * sizeof *rc[0].t);
-            rc[0].dev = malloc(3 * rc[0].n * sizeof *rc[0].dev);
-            rc[0].in = malloc(rc[0].n ? rc[0].n : 1);
-            if (!rc[0].t || !rc[0].dev || !rc[0].in) {
+        for (int j = 0; j < nv; j++) {
+            const win *w = &job[j].w;
+            double fj = ev0.cost;
+            for (long m = 0; m < w->n; m++) {
+                long k = w->k0 + 1 + m;
+                if (!rc0.in[k])
+                    continue;
+                const double *d = w->dev + 3 * m, *d0 = rc0.dev + 3 * k;
+                fj += d[0] * d[0] + d[1] * d[1] + d[2] * d[2] -
+                      (d0[0] * d0[0] + d0[1] * d0[1] + d0[2] * d0[2]);
+            }
+            g[j] = (fj - ev0.cost) / o->v[j].h;
+            hist_add(c, fj);
+        }
+        if (o->J) { // residual sensitivities, in-matter steps only
+            memset(o->J, 0, (size_t)nv * o->nres * sizeof *o->J);
+            long *row = malloc((rc0.n + 1) * sizeof *row), r = 0;
+            if (!row) {
                 fm_error_set(err, FM_FAIL, "out of memory");
                 code = FM_FAIL;
-                rc[0].n = 0;
-            } else {
-                memcpy(rc[0].t, o->base_rec.t, rc[0].n * sizeof *rc[0].t);
-                memcpy(rc[0].dev, o->base_rec.dev,
-                       3 * rc[0].n * sizeof *rc[0].dev);
-                memcpy(rc[0].in, o->base_rec.in, rc[0].n);
             }
-            for (int j = 0; j < o->nv; j++) {
-                long r = 0;
-                for (long k = 0; k < rc[0].n; k++)
-                    if (rc[0].in[k])
-                        for (int a = 0; a < 3; a++, r++)
-                            o->J[j * o->nres + r] =
-                                (rc[j + 1].dev[3 * k + a] -
-                                 rc[0].dev[3 * k + a]) / o->v[j].h;
+            for (long k = 0; row && k < rc0.n; k++) {
+                row[k] = rc0.in[k] ? r : -1;
+                r += rc0.in[k] ? 3 : 0;
+            }
+            for (int j = 0; row && j < nv; j++) {
+                const win *w = &job[j].w;
+                for (long m = 0; m < w->n; m++) {
+                    long k = w->k0 + 1 + m;
+                    if (row[k] < 0)
+                        continue;
+                    for (int a = 0; a < 3; a++)
+                        o->J[j * o->nres + row[k] + a] =
+                            (w->dev[3 * m + a] - rc0.dev[3 * k + a]) /
+                            o->v[j].h;
+                }
+            }
+            free(row);
+            rec_free(&o->base_rec);
+            if (code == FM_OK && rec_copy(&o->base_rec, &rc0) != FM_OK) {
+                fm_error_set(err, FM_FAIL, "out of memory");
+                code = FM_FAIL;
             }
         }
-        if (ev[0].cost < o->best_ev.cost) { // keep the best nodes seen
-            fm_traj_free(&o->best);
-            o->best = tr[0];
-            memset(&tr[0], 0, sizeof tr[0]);
-            rec_free(&o->best_rec);
-            o->best_rec = rc[0];
-            memset(&rc[0], 0, sizeof rc[0]);
-            o->best_ev = ev[0];
-        }
+        // how much of the runs the windows saved (steps run / full)
+        for (int j = 0; j < nv; j++)
+            o->steps_run += job[j].w.n, o->steps_full += rc0.n;
+        if (code == FM_OK)
+            keep_best(o, &tr0, &rc0, &ev0);
     }
-    for (int i = 0; tr && i < n; i++)
-        fm_traj_free(&tr[i]);
-    for (int i = 0; rc && i < n; i++)
-        rec_free(&rc[i]);
-    free(tr), free(rc), free(ev), free(xp);
+    if (have_base)
+        fm_simrun_free(&base);
+    for (int j = 0; tr && j < nv; j++) {
+        fm_traj_free(&tr[j]);
+        free(job[j].w.dev);
+    }
+    fm_traj_free(&tr0);
+    rec_free(&rc0);
+    free(kc), free(ck), free(job), free(tr), free(xp);
     return code;
 }
 
@@ -796,6 +1189,8 @@ static int stage_optimise(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
             code = c->cfg->method == FM_COMP_GAUSS_NEWTON ? optimise_gn(&o)
                                                           : optimise_lbfgs(&o);
     }
+    c->res->fd_steps += o.steps_run;
+    c->res->fd_steps_full += o.steps_full;
     if (code == FM_OK && o.best.n > 0 && o.best_ev.cost < ev->cost)
         take(cur, rc, ev, &o.best, &o.best_rec, &o.best_ev);
     fm_traj_free(&o.best);
@@ -814,13 +1209,19 @@ int fm_comp_cost(const fm_simjob *sj, const fm_model *m, const double *param,
     fm_comp_result res = {0};
     long nc = sysconf(_SC_NPROCESSORS_ONLN);
     comp c = {sj, m, param, cfg, &res, NULL,
-              cfg->threads ? cfg->threads : (int)(nc > 0 ? nc : 1), 0};
+              cfg->threads ? cfg->threads : (int)(nc > 0 ? nc : 1), 0, NULL};
     opt o = {.c = &c, .base = nodes, .err = err};
     rec rc = {0};
     fm_comp_eval ev;
     fm_traj *tr = NULL;
     fm_comp_eval *evs = NULL;
-    int code = sim1(&c, nodes, &rc, &ev, err);
+    fm_simrun r0;
+    int code = fm_simrun_init(&r0, sj, m, NULL, err);
+    if (code != FM_OK)
+        return code;
+    memcpy(r0.param, param, m->nparam * sizeof *param);
+    c.proto = &r0;
+    code = sim1(&c, nodes, &rc, &ev, err);
     if (code == FM_OK)
         code = make_vars(&o, &rc, err);
     o.best_ev.cost = -1; // keep no "best" nodes
@@ -853,6 +1254,7 @@ int fm_comp_cost(const fm_simjob *sj, const fm_model *m, const double *param,
     rec_free(&o.base_rec);
     free(o.v), free(o.x);
     fm_comp_result_free(&res);
+    fm_simrun_free(&r0);
     return code;
 }
 
@@ -898,31 +1300,28 @@ int fm_comp_run(const fm_simjob *sj, const fm_model *m, const double *param,
     double t_start = fm_now();
     long nc = sysconf(_SC_NPROCESSORS_ONLN);
     comp c = {sj, m, param, cfg, res, prog,
-              cfg->threads ? cfg->threads : (int)(nc > 0 ? nc : 1), 0};
+              cfg->threads ? cfg->threads : (int)(nc > 0 ? nc : 1), 0, NULL};
     fm_traj cur = {0};
     rec rc = {0};
     fm_comp_eval ev;
     int code;
-    // the path's own nodes: those fm_simrun builds from the job
+    // the path's own nodes: those fm_simrun builds from the job; the
+    // prepared run (block, ideal workpiece) is what every simulation copies
     fm_simrun r0;
     if ((code = fm_simrun_init(&r0, sj, m, NULL, err)) != FM_OK)
         return code;
+    memcpy(r0.param, param, m->nparam * sizeof *param);
+    c.proto = &r0;
     code = fm_traj_copy(&cur, &r0.traj, err);
-    fm_simrun_free(&r0);
     double t0 = fm_now();
     long s0 = 0;
     if (code == FM_OK)
         code = sim1(&c, &cur, &rc, &ev, err);
+    // inserted on the curve, the extra nodes leave the run as it is
     if (code == FM_OK)
         code = initial_nodes(&c, &cur, &rc, err);
     if (code == FM_OK)
         code = fm_traj_copy(&res->initial, &cur, err);
-    if (code == FM_OK) {
-        // the run itself, once more, with the surface error
-        fm_comp_eval ev0;
-        code = simulate(&c, &cur, NULL, &ev0, 1, err);
-        ev.surf_rms = ev0.surf_rms, ev.surf_max = ev0.surf_max;
-    }
     res->nodes_initial = cur.n;
     if (code == FM_OK)
         stage_done(&c, "initial", &ev, &cur, s0, t0, 1);
@@ -950,9 +1349,11 @@ int fm_comp_run(const fm_simjob *sj, const fm_model *m, const double *param,
             code = stage_insert(&c, &cur, &rc, &ev, err);
         else
             code = stage_optimise(&c, &cur, &rc, &ev, err);
-        if (code == FM_OK) {
+        if (code == FM_OK && k == 3 && ev.cost < before) {
+            // the optimiser's best point may come from a gradient's runs,
+            // which skip the surface error
             fm_comp_eval evs;
-            code = simulate(&c, &cur, NULL, &evs, 1, err); // surface error
+            code = simulate(&c, &cur, NULL, &evs, 1, err);
             ev.surf_rms = evs.surf_rms, ev.surf_max = evs.surf_max;
         }
         if (code == FM_OK)
@@ -962,6 +1363,7 @@ int fm_comp_run(const fm_simjob *sj, const fm_model *m, const double *param,
         code = fm_traj_copy(&res->repositioned, &cur, err);
     res->secs = fm_now() - t_start;
     rec_free(&rc);
+    fm_simrun_free(&r0);
     if (code != FM_OK) {
         fm_traj_free(&cur);
         return code;
@@ -985,7 +1387,7 @@ int fm_comp_evaluate(const fm_simjob *sj, const fm_model *m,
     fm_comp_cfg cfg;
     fm_comp_cfg_defaults(&cfg);
     fm_comp_result res = {0};
-    comp c = {sj, m, param, &cfg, &res, NULL, 1, 0};
+    comp c = {sj, m, param, &cfg, &res, NULL, 1, 0, NULL};
     int code = simulate(&c, nodes, NULL, ev, 1, err);
     fm_comp_result_free(&res);
     return code;

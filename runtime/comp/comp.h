@@ -7,7 +7,8 @@
  *   2. repositioning: each node that bounds a section in matter moves by
  *      minus the mean error over its section, until the gain stalls;
  *   3. insertion: while the largest error in matter is above a threshold,
- *      a node is inserted where it is largest, then repositioning again;
+ *      a node is inserted where it is largest in each section above it,
+ *      then the nodes are mirrored again (rounds, until the gain stalls);
  *   4. optimisation of eq. 8, sum over the steps in matter of
  *      |p_TCP - p_ideal|^2, over the positions and velocities of the
  *      machining nodes, bounded by the log-barrier transform of eq. 9,
@@ -29,17 +30,27 @@ extern "C" {
 
 enum fm_comp_method { FM_COMP_LBFGS, FM_COMP_GAUSS_NEWTON };
 
+/* Every run of a compensation restarts IDA every FM_COMP_RESTART accepted
+ * steps (the runs' default, fm_simrun.restart_every), so that stage 4's
+ * perturbed runs can resume from checkpoints of the base run and
+ * reproduce full runs exactly. */
+#define FM_COMP_RESTART FM_SIMRUN_RESTART
+
 typedef struct fm_comp_cfg {
     int mirror, reposition, insert, optimize; /* stages on (1) or off     */
     int max_reposition;    /* repositioning iterations per round          */
     double stall;          /* relative gain below which repositioning ends */
     double threshold;      /* insertion: target max |error| in matter, m  */
     int max_insert;        /* nodes insertion may add                     */
+    int max_mirror;        /* mirroring rounds after each insertion round */
     enum fm_comp_method method;
     int max_iter;          /* optimisation iterations (gradients)         */
     double bound_pos;      /* eq. 9 bounds: +- around the start, m        */
     double bound_vel;      /* m/s                                         */
     double fd_pos, fd_vel; /* finite-difference steps, m and m/s          */
+    double rejoin;         /* a perturbed run stops when its error stays
+                              within rejoin x its largest difference from
+                              the base run (0: runs to the end)           */
     double margin;         /* entry/exit nodes this far from the edge, m;
                               0: the tool radius                          */
     int threads;           /* parallel simulations; 0: the cores          */
@@ -78,6 +89,10 @@ typedef struct fm_comp_result {
     int nhist, caphist;
     int nodes_initial, nodes_added;
     long sims;
+    /* stage 4's perturbed runs: the steps they ran from their checkpoints
+     * to where they rejoined the base run, and the steps full runs would
+     * have taken (what the windows save) */
+    long fd_steps, fd_steps_full;
     double secs;
     fm_traj initial;       /* the nodes before compensation (owned)        */
     fm_traj repositioned;  /* after stages 1-3 (owned)                     */

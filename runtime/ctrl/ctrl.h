@@ -46,6 +46,7 @@ typedef struct fm_ik {
     double t;          /* its time; the rates are valid if have_rates  */
     int have_rates;
     double *buf;       /* pose, J, Jdqd, LU, work */
+    size_t nbuf;
     int *piv;
     double tol;        /* position error that ends Newton, m (rad)   */
     int maxit;
@@ -60,6 +61,9 @@ typedef struct fm_ik {
 int fm_ik_init(fm_ik *ik, const fm_model *m, const fm_task *task,
                const double *p, const double *q0, fm_error *err);
 void fm_ik_free(fm_ik *ik);
+/* the state of src (same model and task) into dst, both initialised:
+ * dst then continues exactly as src would */
+void fm_ik_copy(fm_ik *dst, const fm_ik *src);
 
 /* joint targets for a Cartesian target at time t (t only labels errors):
  * unreachable targets (no convergence) and singular Jacobians are errors

@@ -63,6 +63,7 @@ int fm_ik_init(fm_ik *ik, const fm_model *m, const fm_task *task,
     size_t nbuf = 12 + 6 * n + 6 + n * n + 6 + 4 * n + m->rigid.nwork + 1;
     ik->q = calloc(n ? 3 * n : 1, sizeof *ik->q);
     ik->buf = calloc(nbuf, sizeof *ik->buf);
+    ik->nbuf = nbuf;
     ik->piv = calloc(2 * n + 1, sizeof *ik->piv);
     if (!ik->q || !ik->buf || !ik->piv) {
         fm_ik_free(ik);
@@ -97,6 +98,22 @@ static void task_vec(const fm_ik *ik, const double *b, double *bs)
 {
     for (int r = 0; r < ik->task.n; r++)
         bs[r] = b[ik->task.row[r]];
+}
+
+void fm_ik_copy(fm_ik *dst, const fm_ik *src)
+{
+    int n = src->m->nact;
+    memcpy(dst->q, src->q, 3 * n * sizeof *dst->q);
+    memcpy(dst->buf, src->buf, src->nbuf * sizeof *dst->buf);
+    memcpy(dst->piv, src->piv, (2 * n + 1) * sizeof *dst->piv);
+    dst->t = src->t;
+    dst->have_rates = src->have_rates;
+    dst->tol = src->tol;
+    dst->maxit = src->maxit;
+    dst->rcond_min = src->rcond_min;
+    dst->anorm = src->anorm;
+    dst->newton = src->newton;
+    dst->checks = src->checks;
 }
 
 int fm_ik_solve(fm_ik *ik, const fm_target *x, double t, double *q,

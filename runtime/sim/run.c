@@ -125,6 +125,42 @@ int fm_simrun_init(fm_simrun *r, const fm_simjob *sj, const fm_model *m,
         goto fail;
     }
     fm_job_cut_ideal(j, r->ideal);
+    r->restart_every = FM_SIMRUN_RESTART;
+    return FM_OK;
+fail:
+    fm_simrun_free(r);
+    return rc;
+}
+
+int fm_simrun_init_like(fm_simrun *r, const fm_simrun *proto,
+                        const fm_traj *traj, fm_error *err)
+{
+    memset(r, 0, sizeof *r);
+    const fm_model *m = proto->model;
+    r->sj = proto->sj;
+    r->model = m;
+    memcpy(r->R_tcp, proto->R_tcp, sizeof r->R_tcp);
+    memcpy(r->q_pose, proto->q_pose, sizeof r->q_pose);
+    int rc = FM_FAIL;
+    r->param = malloc((m->nparam + 1) * sizeof *r->param);
+    if (!r->param) {
+        fm_error_set(err, FM_FAIL, "out of memory");
+        goto fail;
+    }
+    memcpy(r->param, proto->param, m->nparam * sizeof *r->param);
+    if ((rc = fm_traj_copy(&r->ideal_path, &proto->ideal_path, err)) ||
+        (rc = fm_traj_copy(&r->traj, traj ? traj : &proto->traj, err)))
+        goto fail;
+    r->t_end = r->traj.node[r->traj.n - 1].t;
+    r->restart_every = proto->restart_every;
+    // copy-on-write: the untouched block and the ideal workpiece are
+    // shared until this run cuts (0.1 ms instead of cutting the ideal)
+    if (!(r->stock = fm_stock_copy(proto->stock)) ||
+        !(r->ideal = fm_stock_copy(proto->ideal))) {
+        fm_error_set(err, FM_FAIL, "out of memory (workpiece)");
+        rc = FM_FAIL;
+        goto fail;
+    }
     return FM_OK;
 fail:
     fm_simrun_free(r);
@@ -138,6 +174,9 @@ void fm_simrun_free(fm_simrun *r)
     fm_traj_free(&r->ideal_path);
     fm_stock_free(r->stock);
     fm_stock_free(r->ideal);
+    for (int i = 0; r->ckpt && i < r->nckpt_at; i++)
+        fm_sim_free(r->ckpt[i]);
+    free(r->ckpt);
     memset(r, 0, sizeof *r);
 }
 
@@ -182,59 +221,73 @@ static void ideal_step(const fm_simrun *r, const double Rpl[9],
     fm_so3_apply(Rpl, side, nrm);
 }
 
-int fm_simrun_run(fm_simrun *r, fm_simrun_fn fn, void *ctx,
-                  const fm_progress *progress, fm_error *err)
+// the simulation's configuration for run r
+static void sim_cfg(const fm_simrun *r, double *kp, double *kd,
+                    fm_sim_cfg *c)
 {
     const fm_simjob *sj = r->sj;
     const fm_job *j = &sj->job;
     const fm_model *m = r->model;
-    double t0 = fm_now();
-    double kp[FM_SIM_MAXACT], kd[FM_SIM_MAXACT];
     for (int i = 0; i < m->nact; i++) {
         kp[i] = sj->kp[sj->ngain > 1 ? i : 0];
         kd[i] = sj->kd[sj->ngain > 1 ? i : 0];
     }
-    fm_sim_cfg c;
-    fm_sim_cfg_defaults(&c);
-    c.model = m;
-    c.param = r->param;
-    c.target = target;
-    c.target_ctx = &r->traj;
+    fm_sim_cfg_defaults(c);
+    c->model = m;
+    c->param = r->param;
+    c->target = target;
+    c->target_ctx = (void *)&r->traj;
     if (sj->task_given)
-        c.task = sj->task;
+        c->task = sj->task;
     else
-        c.task = (fm_task){6, {0, 1, 2, 3, 4, 5}};
-    c.drive = sj->drive;
-    c.kp = kp;
-    c.kd = kd;
-    c.period = sj->period;
-    c.q_guess = r->q_pose;
-    c.equilibrium = sj->equilibrium;
-    c.omega = j->rpm * 2 * M_PI / 60;
-    c.dt = j->step / c.omega;
-    c.t0 = r->traj.node[0].t;
-    c.rtol = sj->rtol;
-    c.atol_q = sj->atol_q;
-    c.atol_v = sj->atol_v;
-    c.mill_cfg = &j->mill;
-    c.stock = r->stock;
-    memcpy(c.placement, j->placement, sizeof c.placement);
-    fm_sim *s = fm_sim_new(&c, err);
-    if (!s)
-        return err->code ? err->code : FM_FAIL;
+        c->task = (fm_task){6, {0, 1, 2, 3, 4, 5}};
+    c->drive = sj->drive;
+    c->kp = kp;
+    c->kd = kd;
+    c->period = sj->period;
+    c->q_guess = r->q_pose;
+    c->equilibrium = sj->equilibrium;
+    c->omega = j->rpm * 2 * M_PI / 60;
+    c->dt = j->step / c->omega;
+    c->t0 = r->traj.node[0].t;
+    c->rtol = sj->rtol;
+    c->atol_q = sj->atol_q;
+    c->atol_v = sj->atol_v;
+    c->mill_cfg = &j->mill;
+    c->stock = r->stock;
+    c->restart_every = r->restart_every;
+    memcpy(c->placement, j->placement, sizeof c->placement);
+}
 
+// the steps of s from its current one to the end of the pass (or to the
+// step after which *stop is set), each measured against the ideal path
+// and handed to fn; checkpoints where r asks for them
+static int run_steps(fm_simrun *r, fm_sim *s, fm_simrun_fn fn, void *ctx,
+                     const fm_progress *progress, fm_error *err)
+{
+    const fm_job *j = &r->sj->job;
     double Rpl[9];
     fm_so3_from_rpy(j->placement + 3, Rpl);
-    long nsteps = (long)ceil((r->t_end - c.t0) / c.dt - 1e-9);
-    long report = nsteps / 100 + 1;
+    double dt = j->step / (j->rpm * 2 * M_PI / 60);
+    long nsteps = (long)ceil((r->t_end - r->traj.node[0].t) / dt - 1e-9);
+    long report = nsteps / 100 + 1, k0 = fm_sim_steps(s);
     fm_acc an = {0}, a3 = {0};
     fm_sim_out o;
-    int rc = FM_OK;
+    int rc = FM_OK, next = 0;
     fm_sim_current(s, &o);
     fm_simrun_step st = {.o = &o};
-    for (long k = 0; k <= nsteps; k++) {
-        if (k > 0 && (rc = fm_sim_step(s, &o, err)) != FM_OK)
+    while (next < r->nckpt_at && r->ckpt_at[next] < k0)
+        next++;
+    for (long k = k0; k <= nsteps; k++) {
+        if (k > k0 && (rc = fm_sim_step(s, &o, err)) != FM_OK)
             break;
+        if (next < r->nckpt_at && r->ckpt_at[next] == k) {
+            if (!(r->ckpt[next] = fm_sim_clone(s, err))) {
+                rc = FM_FAIL;
+                break;
+            }
+            next++;
+        }
         fm_traj_pt x0;
         fm_traj_sample(&r->ideal_path, o.t, &x0);
         ideal_step(r, Rpl, &x0, &st);
@@ -251,17 +304,55 @@ int fm_simrun_run(fm_simrun *r, fm_simrun_fn fn, void *ctx,
             fm_acc_add(&a3, fm_v3_norm(st.dev));
             r->steps_cut++;
         }
+        st.k = k;
         if (fn)
             fn(ctx, r, &st);
         r->steps++;
         if (k % report == 0 || k == nsteps)
             fm_progress_report(progress, "simulate", k, nsteps);
+        if (r->stop && *r->stop)
+            break;
     }
     fm_sim_finish(s);
     fm_sim_get_stats(s, &r->st);
-    fm_sim_free(s);
     r->dev_n = acc_done(&an);
     r->dev_3d = acc_done(&a3);
+    return rc;
+}
+
+int fm_simrun_run(fm_simrun *r, fm_simrun_fn fn, void *ctx,
+                  const fm_progress *progress, fm_error *err)
+{
+    double t0 = fm_now();
+    double kp[FM_SIM_MAXACT], kd[FM_SIM_MAXACT];
+    fm_sim_cfg c;
+    sim_cfg(r, kp, kd, &c);
+    if (r->nckpt_at > 0) {
+        r->ckpt = calloc(r->nckpt_at, sizeof *r->ckpt);
+        if (!r->ckpt) {
+            fm_error_set(err, FM_FAIL, "out of memory (checkpoints)");
+            return FM_FAIL;
+        }
+    }
+    fm_sim *s = fm_sim_new(&c, err);
+    if (!s)
+        return err->code ? err->code : FM_FAIL;
+    int rc = run_steps(r, s, fn, ctx, progress, err);
+    fm_sim_free(s);
+    r->secs = fm_now() - t0;
+    return rc;
+}
+
+int fm_simrun_resume(fm_simrun *r, const fm_sim *ck, fm_simrun_fn fn,
+                     void *ctx, fm_error *err)
+{
+    double t0 = fm_now();
+    fm_sim *s = fm_sim_clone(ck, err);
+    if (!s)
+        return FM_FAIL;
+    fm_sim_set_target(s, target, &r->traj);
+    int rc = run_steps(r, s, fn, ctx, NULL, err);
+    fm_sim_free(s);
     r->secs = fm_now() - t0;
     return rc;
 }

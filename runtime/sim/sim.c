@@ -74,6 +74,12 @@ struct fm_sim {
     double t, tcp[12], wrench[6];
     int engaged;
     fm_sim_stats st;
+    double kp[48], kd[48]; /* the gains (cfg's point here: a checkpoint
+                              outlives the caller's arrays)              */
+    int at_restart;        /* the last step restarted IDA                */
+    fm_sim_stats ida0;     /* IDA's counts up to its last restart        */
+    size_t nd;             /* doubles in the buffer that q starts         */
+    fm_stock *own_stock;   /* a clone's copy of the workpiece             */
     char ida_msg[512];     /* IDA's last error message                   */
     fm_error *err;         /* where the residual reports a failure       */
 };
@@ -497,6 +503,7 @@ static int allocate(fm_sim *s)
                 6 * n + s->k->nwork + (n * n > 2 * n ? n * n : 2 * n) +
                 3 * na + na + na * na + 16;
     double *b = calloc(nd, sizeof *b);
+    s->nd = nd;
     s->free_dof = calloc(nf + na + n + 1, sizeof(int));
     if (!b || !s->free_dof) {
         free(b);
@@ -589,6 +596,32 @@ static int check_cfg(const fm_sim_cfg *c, fm_error *err)
  * (the order changes of higher orders move cj) */
 #define FM_SIM_MAXORD 2
 
+// IDA on s->y, s->yp (set) and s->atol from t0; nonzero on failure
+static int ida_start(fm_sim *s, double t0)
+{
+    // IDA's predictor and error estimates are linear combinations of the
+    // history vectors: one pass each (fused) instead of chains of pairwise
+    // sums, with lean loops in place of the library's (sim/nvec.h)
+    fm_nvec_lean(s->y);
+    fm_nvec_lean(s->yp);
+    s->ida = IDACreate(s->sun);
+    s->ls = ls_new(s);
+    const fm_sim_cfg *cfg = &s->c;
+    return !s->ida || !s->ls ||
+           IDAInit(s->ida, residual, t0, s->y, s->yp) ||
+           IDASVtolerances(s->ida, cfg->rtol, s->atol) ||
+           IDASetUserData(s->ida, s) ||
+           IDASetErrHandlerFn(s->ida, ida_error, s) ||
+           IDASetLinearSolver(s->ida, s->ls, NULL) ||
+           IDASetMaxStep(s->ida, cfg->dt) ||
+           IDASetMaxNumSteps(s->ida, 100000) ||
+           IDASetMaxOrd(s->ida, FM_SIM_MAXORD) ||
+           // the first step (and the first after a restart) at the full
+           // step, not IDA's tiny guess: backward Euler is L-stable, and
+           // the guess costs a dozen growing steps, each refactoring
+           IDASetInitStep(s->ida, cfg->dt);
+}
+
 fm_sim *fm_sim_new(const fm_sim_cfg *cfg, fm_error *err)
 {
     if (check_cfg(cfg, err) != FM_OK)
@@ -600,6 +633,11 @@ fm_sim *fm_sim_new(const fm_sim_cfg *cfg, fm_error *err)
     }
     s->c = *cfg;
     s->err = err;
+    if (cfg->drive == FM_DRIVE_TORQUE) {
+        memcpy(s->kp, cfg->kp, cfg->model->nact * sizeof *s->kp);
+        memcpy(s->kd, cfg->kd, cfg->model->nact * sizeof *s->kd);
+        s->c.kp = s->kp, s->c.kd = s->kd;
+    }
     s->k = cfg->rigid_plant ? &cfg->model->rigid : &cfg->model->flex;
     s->n = s->k->ndof;
     s->na = cfg->model->nact;
@@ -699,20 +737,7 @@ fm_sim *fm_sim_new(const fm_sim_cfg *cfg, fm_error *err)
         at[i] = cfg->atol_q;
         at[nf + i] = cfg->atol_v;
     }
-    // IDA's predictor and error estimates are linear combinations of the
-    // history vectors: one pass each (fused) instead of chains of pairwise
-    // sums, with lean loops in place of the library's (sim/nvec.h)
-    fm_nvec_lean(s->y);
-    fm_nvec_lean(s->yp);
-    s->ida = IDACreate(s->sun);
-    s->ls = ls_new(s);
-    if (!s->ida || !s->ls || IDAInit(s->ida, residual, cfg->t0, s->y, s->yp) ||
-        IDASVtolerances(s->ida, cfg->rtol, s->atol) ||
-        IDASetUserData(s->ida, s) ||
-        IDASetErrHandlerFn(s->ida, ida_error, s) ||
-        IDASetLinearSolver(s->ida, s->ls, NULL) ||
-        IDASetMaxStep(s->ida, cfg->dt) || IDASetMaxNumSteps(s->ida, 100000) ||
-        IDASetMaxOrd(s->ida, FM_SIM_MAXORD))
+    if (ida_start(s, cfg->t0))
         goto fail_ida;
     s->err = NULL;
     return s;
@@ -743,6 +768,7 @@ void fm_sim_free(fm_sim *s)
     if (s->sun)
         SUNContext_Free(&s->sun);
     fm_mill_free(s->mill);
+    fm_stock_free(s->own_stock);
     fm_ik_free(&s->ik);
     fm_ctrl_free(&s->ctrl);
     free(s->q);
@@ -766,10 +792,33 @@ void fm_sim_current(fm_sim *s, fm_sim_out *o)
     o->engaged = s->engaged;
 }
 
+// IDA's counters since its last (re)start into c
+static void ida_counts(fm_sim *s, fm_sim_stats *c)
+{
+    long v;
+    IDAGetNumSteps(s->ida, &v), c->ida_steps += v;
+    IDAGetNumNonlinSolvIters(s->ida, &v), c->newton_iters += v;
+    IDAGetNumErrTestFails(s->ida, &v), c->err_fails += v;
+    IDAGetNumNonlinSolvConvFails(s->ida, &v), c->conv_fails += v;
+}
+
+// a fresh start of IDA at the accepted state: order 1, no history, and
+// new Newton matrices at the first solve, so that what follows depends on
+// the state alone
+static int restart(fm_sim *s)
+{
+    ida_counts(s, &s->ida0);
+    s->cjk[0] = s->cjk[1] = 0;
+    s->usek[0] = s->usek[1] = 0;
+    s->at_restart = 1;
+    return IDAReInit(s->ida, s->t, s->y, s->yp);
+}
+
 int fm_sim_step(fm_sim *s, fm_sim_out *out, fm_error *err)
 {
     double t0 = fm_now(), tend = s->t + s->c.dt, tret = s->t;
     s->err = err;
+    s->at_restart = 0;
     s->ida_msg[0] = '\0';
     IDASetStopTime(s->ida, tend);
     int rc = IDASolve(s->ida, tend, &tret, s->y, s->yp, IDA_NORMAL);
@@ -805,6 +854,13 @@ int fm_sim_step(fm_sim *s, fm_sim_out *out, fm_error *err)
         }
     }
     s->st.steps++;
+    if (s->c.restart_every > 0 && s->st.steps % s->c.restart_every == 0 &&
+        restart(s)) {
+        fm_error_set(err, FM_FAIL, "t = %.6f s: cannot restart the "
+                     "integrator (IDA): %s", s->t, s->ida_msg);
+        s->err = NULL;
+        return FM_FAIL;
+    }
     s->st.secs_total += fm_now() - t0;
     s->err = NULL;
     if (out)
@@ -812,13 +868,127 @@ int fm_sim_step(fm_sim *s, fm_sim_out *out, fm_error *err)
     return FM_OK;
 }
 
+//---- checkpoints ----
+
+fm_sim *fm_sim_clone(const fm_sim *src, fm_error *err)
+{
+    if (!src->at_restart) {
+        fm_error_set(err, FM_FAIL, "a checkpoint must be taken at a restart "
+                     "of the integrator (step %ld is not one)", src->st.steps);
+        return NULL;
+    }
+    fm_sim *s = calloc(1, sizeof *s);
+    if (!s) {
+        fm_error_set(err, FM_FAIL, "out of memory (checkpoint)");
+        return NULL;
+    }
+    // the scalar state, then the buffers (same sizes, same layout)
+    s->c = src->c;
+    memcpy(s->kp, src->kp, sizeof s->kp);
+    memcpy(s->kd, src->kd, sizeof s->kd);
+    if (s->c.drive == FM_DRIVE_TORQUE)
+        s->c.kp = s->kp, s->c.kd = s->kd;
+    s->k = src->k;
+    s->n = src->n, s->na = src->na, s->nf = src->nf;
+    s->t_targets = src->t_targets;
+    s->t_sample = src->t_sample;
+    s->x = src->x;
+    memcpy(s->R_pl, src->R_pl, sizeof s->R_pl);
+    memcpy(s->t_pl, src->t_pl, sizeof s->t_pl);
+    s->t = src->t;
+    memcpy(s->tcp, src->tcp, sizeof s->tcp);
+    memcpy(s->wrench, src->wrench, sizeof s->wrench);
+    s->engaged = src->engaged;
+    s->st = src->st;
+    s->ida0 = src->ida0;
+    s->at_restart = 1;
+    s->slot = src->slot;
+    if (allocate(s) != FM_OK) {
+        free(s);
+        fm_error_set(err, FM_FAIL, "out of memory (checkpoint)");
+        return NULL;
+    }
+    memcpy(s->q, src->q, s->nd * sizeof *s->q);
+    memcpy(s->free_dof, src->free_dof,
+           (s->nf + s->na + s->n + 1) * sizeof *s->free_dof);
+    s->S = s->Sk[s->slot];
+    s->C = s->Ck[s->slot];
+    const fm_sim_cfg *cfg = &s->c;
+    int nf = s->nf;
+    if (fm_ik_init(&s->ik, cfg->model, &cfg->task, cfg->param, src->ik.q,
+                   err) != FM_OK)
+        goto fail;
+    fm_ik_copy(&s->ik, &src->ik);
+    if (cfg->drive == FM_DRIVE_TORQUE &&
+        fm_ctrl_init(&s->ctrl, cfg->model, cfg->param, cfg->kp, cfg->kd,
+                     err) != FM_OK)
+        goto fail;
+    if (src->mill) {
+        s->own_stock = fm_stock_copy(fm_sim_stock(src));
+        s->c.stock = s->own_stock;
+        if (!s->own_stock ||
+            !(s->mill = fm_mill_copy(src->mill, s->own_stock, err)))
+            goto fail_mem;
+    }
+    if (SUNContext_Create(NULL, &s->sun))
+        goto fail_mem;
+    s->y = N_VNew_Serial(2 * nf, s->sun);
+    s->yp = N_VNew_Serial(2 * nf, s->sun);
+    s->atol = N_VNew_Serial(2 * nf, s->sun);
+    if (!s->y || !s->yp || !s->atol)
+        goto fail_mem;
+    memcpy(N_VGetArrayPointer(s->y), N_VGetArrayPointer(src->y),
+           2 * nf * sizeof(double));
+    memcpy(N_VGetArrayPointer(s->yp), N_VGetArrayPointer(src->yp),
+           2 * nf * sizeof(double));
+    memcpy(N_VGetArrayPointer(s->atol), N_VGetArrayPointer(src->atol),
+           2 * nf * sizeof(double));
+    if (ida_start(s, s->t)) {
+        fm_error_set(err, FM_FAIL, "cannot set up the integrator (IDA): %s",
+                     s->ida_msg[0] ? s->ida_msg : "out of memory");
+        goto fail;
+    }
+    // as the source after its restart: fresh Newton matrices
+    s->cjk[0] = s->cjk[1] = 0;
+    s->usek[0] = s->usek[1] = 0;
+    return s;
+fail_mem:
+    if (!err || err->code == FM_OK)
+        fm_error_set(err, FM_FAIL, "out of memory (checkpoint)");
+fail:
+    fm_sim_free(s);
+    return NULL;
+}
+
+void fm_sim_set_target(fm_sim *s, fm_target_fn fn, void *ctx)
+{
+    s->c.target = fn;
+    s->c.target_ctx = ctx;
+}
+
+long fm_sim_steps(const fm_sim *s) { return s->st.steps; }
+
+int fm_sim_at_restart(const fm_sim *s) { return s->at_restart; }
+
+const double *fm_sim_state(const fm_sim *s, int *len)
+{
+    *len = 2 * s->nf;
+    return N_VGetArrayPointer(s->y);
+}
+
+fm_stock *fm_sim_stock(const fm_sim *s)
+{
+    return s->own_stock ? s->own_stock : s->c.stock;
+}
+
 void fm_sim_finish(fm_sim *s)
 {
     if (s->mill)
         fm_mill_finish(s->mill);
-    long v;
-    IDAGetNumSteps(s->ida, &v), s->st.ida_steps = v;
-    IDAGetNumNonlinSolvIters(s->ida, &v), s->st.newton_iters = v;
-    IDAGetNumErrTestFails(s->ida, &v), s->st.err_fails = v;
-    IDAGetNumNonlinSolvConvFails(s->ida, &v), s->st.conv_fails = v;
+    fm_sim_stats c = s->ida0; // the counts before the last restart
+    ida_counts(s, &c);
+    s->st.ida_steps = c.ida_steps;
+    s->st.newton_iters = c.newton_iters;
+    s->st.err_fails = c.err_fails;
+    s->st.conv_fails = c.conv_fails;
 }

@@ -59,6 +59,11 @@ typedef struct fm_sim_cfg {
     fm_stock *stock;         /* cut by the run (borrowed, mutable)          */
     double placement[6];     /* stock frame in the base frame: m, rad rpy  */
     double omega;            /* spindle speed, rad/s                       */
+    /* restart IDA (IDAReInit, fresh Newton matrices) after every
+     * restart_every accepted steps; 0: never.  A run is then a chain of
+     * independent pieces, so that a checkpoint taken at a restart
+     * (fm_sim_clone) continues exactly as the run itself does */
+    long restart_every;
 } fm_sim_cfg;
 
 /* fill the defaults: torque drive, continuous control, rtol 1e-5, atol
@@ -100,6 +105,23 @@ int fm_sim_step(fm_sim *s, fm_sim_out *out, fm_error *err);
 void fm_sim_finish(fm_sim *s);
 
 void fm_sim_get_stats(const fm_sim *s, fm_sim_stats *st);
+
+/* A checkpoint: a copy of s, which must stand at a restart (the last step
+ * was a multiple of cfg.restart_every), that continues bit for bit as s
+ * does.  It owns a copy-on-write copy of the workpiece (fm_sim_stock).
+ * The parameters and the target context stay borrowed from s's cfg.
+ * NULL and err on failure (out of memory, or not at a restart). */
+fm_sim *fm_sim_clone(const fm_sim *s, fm_error *err);
+/* replace the target (another set of nodes from the checkpoint on; the
+ * path before it must be the same) */
+void fm_sim_set_target(fm_sim *s, fm_target_fn fn, void *ctx);
+/* accepted steps so far; whether the last one was a restart */
+long fm_sim_steps(const fm_sim *s);
+int fm_sim_at_restart(const fm_sim *s);
+/* the state y = [q_f ; v_f] over the free DOFs (*len = 2 nf entries) */
+const double *fm_sim_state(const fm_sim *s, int *len);
+/* the workpiece the run cuts */
+fm_stock *fm_sim_stock(const fm_sim *s);
 /* the plant's DOF count, and whether it is the rigid model */
 int fm_sim_ndof(const fm_sim *s);
 

@@ -49,6 +49,12 @@ typedef struct fm_stat {
     long n;
 } fm_stat;
 
+/* Every run restarts IDA every FM_SIMRUN_RESTART accepted steps (15 ms at
+ * 1 deg and 11250 rpm), so that any run can be resumed from a checkpoint
+ * and every replay of the same nodes (simulate --nodes, the compensation's
+ * runs and outputs) gives the same bits.  It costs about 2% of a run. */
+#define FM_SIMRUN_RESTART 1000
+
 typedef struct fm_simrun {
     const fm_simjob *sj;      /* borrowed                               */
     const fm_model *model;    /* borrowed                               */
@@ -65,6 +71,18 @@ typedef struct fm_simrun {
     long steps, steps_cut;
     double secs;
     fm_sim_stats st;
+    /* checkpoints: IDA restarts every restart_every steps (fm_sim_cfg;
+     * FM_SIMRUN_RESTART unless changed before the run), and a copy of the
+     * simulation (fm_sim_clone) is kept at each of the nckpt_at step
+     * indices ckpt_at (ascending, multiples of restart_every; borrowed,
+     * set before the run) into ckpt[] (owned) */
+    long restart_every;
+    const long *ckpt_at;
+    int nckpt_at;
+    fm_sim **ckpt;
+    /* may be set before the run: the run ends after the step at which
+     * *stop becomes nonzero (the step callback sets it) */
+    const int *stop;
 } fm_simrun;
 
 /* one accepted step as the error sees it */
@@ -75,6 +93,7 @@ typedef struct fm_simrun_step {
     double normal[3];     /* the wall normal, or 0 (base frame)         */
     double dev_n;         /* dev along the normal: > 0 into the wall     */
     int in_matter;        /* the ideal tool overlaps the block (gamma)  */
+    long k;               /* the step's index (0: the start)            */
 } fm_simrun_step;
 
 /* per accepted step (timeseries.csv, the compensation's records) */
@@ -88,9 +107,24 @@ typedef void (*fm_simrun_fn)(void *ctx, const fm_simrun *r,
  * own path */
 int fm_simrun_init(fm_simrun *r, const fm_simjob *sj, const fm_model *m,
                    const fm_traj *traj, fm_error *err);
+/* a run like proto (a run prepared by fm_simrun_init and not yet run):
+ * its job, model and parameters, traj (NULL: proto's nodes) as the nodes,
+ * and copy-on-write copies of its untouched workpieces, so that repeated
+ * runs (the compensation) skip building the block and cutting the ideal
+ * workpiece.  proto must outlive r and stay unrun; several threads may
+ * copy it at once */
+int fm_simrun_init_like(fm_simrun *r, const fm_simrun *proto,
+                        const fm_traj *traj, fm_error *err);
 /* simulate the whole pass; fn may be NULL */
 int fm_simrun_run(fm_simrun *r, fm_simrun_fn fn, void *ctx,
                   const fm_progress *progress, fm_error *err);
+/* continue from checkpoint ck (of a run like r, whose nodes agree with
+ * r's up to the checkpoint's time) with r's nodes: fn sees the
+ * checkpoint's step again, then the later ones, to the end (or r->stop).
+ * r's statistics then cover those steps only.  ck is not changed
+ * (several threads may resume from it). */
+int fm_simrun_resume(fm_simrun *r, const fm_sim *ck, fm_simrun_fn fn,
+                     void *ctx, fm_error *err);
 void fm_simrun_free(fm_simrun *r);
 
 #ifdef __cplusplus
