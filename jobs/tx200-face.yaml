@@ -43,3 +43,11 @@ controller:
   period: 0    # ms; 0: continuous (no zero-order hold)
 integrator:
   accel: 2000        # mm/s^2: the feed ramps up and down at each corner
+compensation:
+  # fitted to a one-minute budget on a 2-core machine (docs/results.md):
+  # two repositioning rounds, and one Gauss-Newton step on the positions
+  # of the 3 nodes with the largest error around them (9 variables)
+  max_reposition: 2
+  opt_nodes: 3
+  opt_vel: false
+  max_iter: 1

@@ -17,4 +17,6 @@ echo "== mill the paper's face-milling job (out/face-milling/)" >&2
 $fm mill jobs/face-milling.yaml -o out/face-milling
 echo "== simulate the flexible TX200 cutting the same pass (out/tx200-face/)" >&2
 $fm simulate jobs/tx200-face.yaml -o out/tx200-face --progress
-echo "done: see out/" >&2
+echo "== compensate its toolpath (out/tx200-comp/)" >&2
+$fm compensate jobs/tx200-face.yaml -o out/tx200-comp --progress
+echo "done: see out/; the compensation's report is $PWD/out/tx200-comp/report.html" >&2

@@ -226,7 +226,13 @@ static void test_cfg_check(void **state)
     BAD(max_iter, -1, "iteration counts must be >= 0");
     BAD(max_reposition, -2, "iteration counts must be >= 0");
     BAD(stall, 1, "stall must be in [0, 1)");
-    BAD(threads, -1, "margin and threads must be >= 0");
+    BAD(threads, -1, "margin, min_spacing and threads must be >= 0");
+    BAD(min_spacing, -1e-3, "margin, min_spacing and threads must be >= 0");
+    BAD(max_mirror, -1, "iteration counts must be >= 0");
+    BAD(opt_nodes, -1, "iteration counts must be >= 0");
+    BAD(rejoin, 1, "rejoin must be in [0, 1)");
+    BAD(rejoin, NAN, "rejoin must be in [0, 1)");
+    BAD(edge_weight, 0, "edge weight must be in (0, 1e6)");
 #undef BAD
     // fm_comp_run refuses them before any simulation
     fm_comp_cfg_defaults(&c);

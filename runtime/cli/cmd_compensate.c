@@ -36,6 +36,8 @@ static void help(void)
            "and exit close-ups,\n"
            "                          cost history\n"
            "  OUTDIR/report.html      all of it, self-contained\n\n"
+           "The job's compensation: section (docs/compensation.md) sets the "
+           "defaults of\nthe settings below; the options override it.\n\n"
            "options:\n"
            "  -o, --out DIR          output directory (created if missing)\n"
            "  --model FILE           robot model instead of the job's\n"
@@ -50,13 +52,29 @@ static void help(void)
            "  --stages LIST          comma list of mirror,reposition,insert,"
            "optimise\n"
            "                         (default: all)\n"
-           "  --method M             lbfgs (default, the paper) or "
-           "gauss-newton\n"
+           "  --method M             gauss-newton (default) or lbfgs (the "
+           "paper's)\n"
            "  --threshold UM         insertion target, max error in matter, "
            "um (10)\n"
-           "  --max-insert N         nodes insertion may add (4)\n"
+           "  --max-insert N         nodes insertion may add (32)\n"
+           "  --min-spacing MM       insertion keeps nodes this far apart "
+           "(tool D/4)\n"
+           "  --max-mirror N         mirroring rounds after each insertion "
+           "round (4)\n"
            "  --max-reposition N     repositioning rounds (8)\n"
-           "  --max-iter N           optimisation iterations (8)\n"
+           "  --max-iter N           optimisation iterations (4)\n"
+           "  --opt-nodes N          optimise the N nodes with the largest "
+           "error\n"
+           "                         around them (8; 0: every machining "
+           "node)\n"
+           "  --opt-vel 0|1          optimise the node velocities too (1)\n"
+           "  --edge-weight W        gamma of eq. 8 around the entry and "
+           "exit (1)\n"
+           "  --rejoin R             a perturbed run of the optimisation "
+           "stops once\n"
+           "                         it stays within R of its largest "
+           "change (1e-5;\n"
+           "                         0: full runs)\n"
            "  --bound-pos MM         eq. 9 bounds on node positions, +- mm "
            "(0.5)\n"
            "  --bound-vel MMS        eq. 9 bounds on node velocities, +- "
@@ -137,94 +155,147 @@ static double *job_params(const fm_simjob *sj, const fm_model *m,
     return p;
 }
 
-int cmd_compensate(int argc, char **argv)
-{
-    const char *job_path = NULL, *outdir = NULL, *model_path = NULL;
-    const char *backend = NULL, *eval_model = NULL;
+typedef struct opts {
+    const char *job_path, *outdir, *model_path, *backend, *eval_model;
     const char *pv[64], *epv[64];
-    int np = 0, nep = 0, progress = 0, noplots = 0;
-    double chord_tol = 1e-6;
-    fm_comp_cfg cfg;
-    fm_comp_cfg_defaults(&cfg);
-    if (cli_wants_help(argc, argv)) {
-        help();
-        return FM_OK;
-    }
+    int np, nep, progress, noplots;
+    double chord_tol;
+} opts;
+
+// the command line into *o and *cfg (FM_OK, or an exit code)
+static int parse(int argc, char **argv, opts *o, fm_comp_cfg *cfg)
+{
     for (int i = 1; i < argc; i++) {
         const char *v;
         double x;
         if (cli_opt(argc, argv, &i, "-o", &v) ||
             cli_opt(argc, argv, &i, "--out", &v))
-            outdir = v;
+            o->outdir = v;
         else if (cli_opt(argc, argv, &i, "--model", &v))
-            model_path = v;
+            o->model_path = v;
         else if (cli_opt(argc, argv, &i, "--backend", &v))
-            backend = v;
+            o->backend = v;
         else if (cli_opt(argc, argv, &i, "--evaluate-on", &v))
-            eval_model = v;
+            o->eval_model = v;
         else if (cli_opt(argc, argv, &i, "--param", &v)) {
-            if (np == 64)
+            if (o->np == 64)
                 return cli_usage_error("compensate", "too many --param");
-            pv[np++] = v;
+            o->pv[o->np++] = v;
         } else if (cli_opt(argc, argv, &i, "--eval-param", &v)) {
-            if (nep == 64)
+            if (o->nep == 64)
                 return cli_usage_error("compensate", "too many --eval-param");
-            epv[nep++] = v;
+            o->epv[o->nep++] = v;
         } else if (cli_opt(argc, argv, &i, "--stages", &v)) {
-            if (stages_opt(v, &cfg))
+            if (stages_opt(v, cfg))
                 return FM_BADINPUT;
         } else if (cli_opt(argc, argv, &i, "--method", &v)) {
             if (!strcmp(v, "lbfgs"))
-                cfg.method = FM_COMP_LBFGS;
+                cfg->method = FM_COMP_LBFGS;
             else if (!strcmp(v, "gauss-newton"))
-                cfg.method = FM_COMP_GAUSS_NEWTON;
+                cfg->method = FM_COMP_GAUSS_NEWTON;
             else
                 return cli_usage_error("compensate", "--method: lbfgs or "
                                        "gauss-newton, not '%s'", v);
         } else if (cli_opt(argc, argv, &i, "--threshold", &v)) {
             if (num_opt("--threshold", v, -1e9, 1e9, &x))
                 return FM_BADINPUT;
-            cfg.threshold = x * 1e-6;
+            cfg->threshold = x * 1e-6;
         } else if (cli_opt(argc, argv, &i, "--max-insert", &v)) {
             if (num_opt("--max-insert", v, 0, 100, &x))
                 return FM_BADINPUT;
-            cfg.max_insert = (int)x;
+            cfg->max_insert = (int)x;
         } else if (cli_opt(argc, argv, &i, "--max-reposition", &v)) {
             if (num_opt("--max-reposition", v, 0, 100, &x))
                 return FM_BADINPUT;
-            cfg.max_reposition = (int)x;
+            cfg->max_reposition = (int)x;
+        } else if (cli_opt(argc, argv, &i, "--min-spacing", &v)) {
+            if (num_opt("--min-spacing", v, -1e9, 1e9, &x))
+                return FM_BADINPUT;
+            cfg->min_spacing = x * 1e-3;
+        } else if (cli_opt(argc, argv, &i, "--max-mirror", &v)) {
+            if (num_opt("--max-mirror", v, 0, 100, &x))
+                return FM_BADINPUT;
+            cfg->max_mirror = (int)x;
+        } else if (cli_opt(argc, argv, &i, "--opt-nodes", &v)) {
+            if (num_opt("--opt-nodes", v, 0, 10000, &x))
+                return FM_BADINPUT;
+            cfg->opt_nodes = (int)x;
+        } else if (cli_opt(argc, argv, &i, "--opt-vel", &v)) {
+            if (num_opt("--opt-vel", v, 0, 1, &x))
+                return FM_BADINPUT;
+            cfg->opt_vel = (int)x;
+        } else if (cli_opt(argc, argv, &i, "--edge-weight", &v)) {
+            if (num_opt("--edge-weight", v, -1e9, 1e9, &x))
+                return FM_BADINPUT;
+            cfg->edge_weight = x;
+        } else if (cli_opt(argc, argv, &i, "--rejoin", &v)) {
+            if (num_opt("--rejoin", v, -1e9, 1e9, &x))
+                return FM_BADINPUT;
+            cfg->rejoin = x;
         } else if (cli_opt(argc, argv, &i, "--max-iter", &v)) {
             if (num_opt("--max-iter", v, 0, 1000, &x))
                 return FM_BADINPUT;
-            cfg.max_iter = (int)x;
+            cfg->max_iter = (int)x;
         } else if (cli_opt(argc, argv, &i, "--bound-pos", &v)) {
             if (num_opt("--bound-pos", v, -1e9, 1e9, &x))
                 return FM_BADINPUT;
-            cfg.bound_pos = x * 1e-3;
+            cfg->bound_pos = x * 1e-3;
         } else if (cli_opt(argc, argv, &i, "--bound-vel", &v)) {
             if (num_opt("--bound-vel", v, -1e9, 1e9, &x))
                 return FM_BADINPUT;
-            cfg.bound_vel = x * 1e-3;
+            cfg->bound_vel = x * 1e-3;
         } else if (cli_opt(argc, argv, &i, "--threads", &v)) {
             if (num_opt("--threads", v, 1, 64, &x))
                 return FM_BADINPUT;
-            cfg.threads = (int)x;
+            cfg->threads = (int)x;
         } else if (cli_opt(argc, argv, &i, "--chord-tol", &v)) {
             if (num_opt("--chord-tol", v, 1e-3, 1e4, &x))
                 return FM_BADINPUT;
-            chord_tol = x * 1e-6;
+            o->chord_tol = x * 1e-6;
         } else if (!strcmp(argv[i], "--progress"))
-            progress = 1;
+            o->progress = 1;
         else if (!strcmp(argv[i], "--no-plots"))
-            noplots = 1;
+            o->noplots = 1;
         else if (argv[i][0] == '-')
             return cli_usage_error("compensate", "unknown option '%s'",
                                    argv[i]);
-        else if (job_path)
+        else if (o->job_path)
             return cli_usage_error("compensate", "more than one job file");
         else
-            job_path = argv[i];
+            o->job_path = argv[i];
     }
+    return FM_OK;
+}
+
+int cmd_compensate(int argc, char **argv)
+{
+    fm_comp_cfg cfg;
+    fm_comp_cfg_defaults(&cfg);
+    if (cli_wants_help(argc, argv)) {
+        help();
+        return FM_OK;
+    }
+    // two passes: the first finds the job, whose compensation section sets
+    // the defaults that the options of the second then override
+    opts op = {.chord_tol = 1e-6};
+    int prc = parse(argc, argv, &op, &cfg);
+    if (prc != FM_OK)
+        return prc;
+    if (op.job_path) {
+        fm_error jerr = {0};
+        if (fm_comp_cfg_from_job(&cfg, op.job_path, &jerr))
+            return cli_report(&jerr);
+        op = (opts){.chord_tol = 1e-6};
+        if ((prc = parse(argc, argv, &op, &cfg)) != FM_OK)
+            return prc;
+    }
+    const char *job_path = op.job_path, *outdir = op.outdir;
+    const char *model_path = op.model_path, *backend = op.backend;
+    const char *eval_model = op.eval_model;
+    const char **pv = op.pv, **epv = op.epv;
+    int np = op.np, nep = op.nep, progress = op.progress;
+    int noplots = op.noplots;
+    double chord_tol = op.chord_tol;
     if (!job_path || !outdir)
         return cli_usage_error("compensate", "need JOB.yaml and -o OUTDIR");
     fm_error err = {0};

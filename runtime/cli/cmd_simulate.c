@@ -48,6 +48,9 @@ static void help(void)
            "after the job's)\n"
            "  --backend B       cc (default: system compiler, cached) or "
            "tcc\n"
+           "  --every N         timeseries.csv (and the plots) every N-th "
+           "step only (1);\n"
+           "                    summary.json still counts every step\n"
            "  --no-plots        skip the plots (gnuplot)\n"
            "  --progress        report progress on stderr\n\n"
            "The job format (robot:, controller:, integrator:) is in "
@@ -58,6 +61,7 @@ static void help(void)
 typedef struct rows {
     FILE *f;
     int n, na;
+    long every; /* write every every-th step (the statistics see all) */
 } rows;
 
 // timeseries.csv header
@@ -80,6 +84,8 @@ static void csv_row(void *ctx, const fm_simrun *r, const fm_simrun_step *st)
     rows *w = ctx;
     FILE *f = w->f;
     const fm_sim_out *o = st->o;
+    if (st->k % w->every != 0)
+        return;
     fprintf(f, "%.9g,%.9g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.6g,%.6g,"
             "%.6g,%.6g,%d,%d,%.12g,%.12g,%.12g", o->t, o->phi, st->ideal[0],
             st->ideal[1], st->ideal[2], o->tcp[0], o->tcp[1], o->tcp[2],
@@ -224,6 +230,7 @@ int cmd_simulate(int argc, char **argv)
     const char *job_path = NULL, *outdir = NULL, *model_path = NULL;
     const char *backend = NULL, *nodes_path = NULL;
     int progress = 0, noplots = 0, np = 0;
+    long every = 1;
     const char *params[FM_SIM_MAXPARAM];
     if (cli_wants_help(argc, argv)) {
         help();
@@ -244,6 +251,12 @@ int cmd_simulate(int argc, char **argv)
             if (np == FM_SIM_MAXPARAM)
                 return cli_usage_error("simulate", "too many --param");
             params[np++] = v;
+        } else if (cli_opt(argc, argv, &i, "--every", &v)) {
+            char *end;
+            every = strtol(v, &end, 10);
+            if (end == v || *end || every < 1 || every > 1000000)
+                return cli_usage_error("simulate", "--every: '%s' is not a "
+                                       "whole number in [1, 1000000]", v);
         } else if (!strcmp(argv[i], "--progress"))
             progress = 1;
         else if (!strcmp(argv[i], "--no-plots"))
@@ -292,7 +305,7 @@ int cmd_simulate(int argc, char **argv)
         fm_path_join(path, sizeof path, outdir, "timeseries.csv") ||
         !(f = fm_out_open(&ot, path, &err)))
         goto done;
-    rows w = {f, m->ndof, m->nact};
+    rows w = {f, m->ndof, m->nact, every};
     csv_header(&w);
     cli_progress prog = {0};
     fm_progress pr = {cli_progress_print, &prog};

@@ -538,6 +538,12 @@ static void write_summary(FILE *f, const fm_comp_outputs *o,
     fm_json_int(&js, "nodes_added", r->nodes_added);
     fm_json_int(&js, "simulations", r->sims);
     fm_json_num(&js, "seconds", r->secs);
+    // stage 4's perturbed runs, resumed from checkpoints and stopped when
+    // rejoined: the steps they ran against those of full runs
+    fm_json_obj(&js, "finite_differences");
+    fm_json_int(&js, "steps_run", r->fd_steps);
+    fm_json_int(&js, "steps_full_runs", r->fd_steps_full);
+    fm_json_end_obj(&js);
     fm_json_obj(&js, "gcode");
     fm_json_num(&js, "chord_tolerance", gi->tol);
     fm_json_num(&js, "sample_interval", gi->dt);
@@ -570,7 +576,13 @@ static void write_summary(FILE *f, const fm_comp_outputs *o,
     fm_json_num(&js, "stall", c->stall);
     fm_json_num(&js, "threshold", c->threshold);
     fm_json_int(&js, "max_insert", c->max_insert);
+    fm_json_num(&js, "min_spacing", c->min_spacing);
+    fm_json_int(&js, "max_mirror", c->max_mirror);
     fm_json_int(&js, "max_iter", c->max_iter);
+    fm_json_int(&js, "opt_nodes", c->opt_nodes);
+    fm_json_bool(&js, "opt_vel", c->opt_vel);
+    fm_json_num(&js, "rejoin", c->rejoin);
+    fm_json_num(&js, "edge_weight", c->edge_weight);
     fm_json_num(&js, "bound_pos", c->bound_pos);
     fm_json_num(&js, "bound_vel", c->bound_vel);
     fm_json_num(&js, "fd_pos", c->fd_pos);
@@ -1146,7 +1158,10 @@ static int write_report(FILE *f, const fm_comp_outputs *o,
             "<tr><td>repositioning rounds (max), stall</td><td>%d, %g</td>"
             "</tr>\n<tr><td>insertion threshold, max nodes</td>"
             "<td>%g µm, %d</td></tr>\n"
-            "<tr><td>optimisation iterations (max)</td><td>%d</td></tr>\n"
+            "<tr><td>mirroring rounds per insertion round (max)</td>"
+            "<td>%d</td></tr>\n"
+            "<tr><td>optimisation iterations (max), design nodes, "
+            "rejoin</td><td>%d, %d, %g</td></tr>\n"
             "<tr><td>eq. 9 bounds: position, velocity</td>"
             "<td>± %g mm, ± %g mm/s</td></tr>\n"
             "<tr><td>finite-difference steps: position, velocity</td>"
@@ -1158,7 +1173,8 @@ static int write_report(FILE *f, const fm_comp_outputs *o,
             cfg->method == FM_COMP_LBFGS ? "L-BFGS (NLopt LD_LBFGS)"
                                          : "Gauss-Newton",
             cfg->max_reposition, cfg->stall, cfg->threshold * 1e6,
-            cfg->max_insert, cfg->max_iter, cfg->bound_pos * 1e3,
+            cfg->max_insert, cfg->max_mirror, cfg->max_iter,
+            cfg->opt_nodes, cfg->rejoin, cfg->bound_pos * 1e3,
             cfg->bound_vel * 1e3, cfg->fd_pos * 1e6, cfg->fd_vel * 1e6,
             cfg->threads ? "as set" : "one per core", gi->tol * 1e6, gi->dt,
             gi->moves);

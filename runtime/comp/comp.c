@@ -31,13 +31,16 @@ void fm_comp_cfg_defaults(fm_comp_cfg *c)
     c->threshold = 10e-6;
     c->max_insert = 32;
     c->max_mirror = 4;
-    c->method = FM_COMP_LBFGS;
-    c->max_iter = 8;
+    c->method = FM_COMP_GAUSS_NEWTON;
+    c->max_iter = 4;
     c->bound_pos = 0.5e-3;
     c->bound_vel = 5e-3;
     c->fd_pos = 1e-6;
     c->fd_vel = 1e-5;
     c->rejoin = 1e-5;
+    c->opt_nodes = 8;
+    c->opt_vel = 1;
+    c->edge_weight = 1;
 }
 
 int fm_comp_cfg_check(const fm_comp_cfg *c, fm_error *err)
@@ -46,7 +49,7 @@ int fm_comp_cfg_check(const fm_comp_cfg *c, fm_error *err)
     if (!(c->threshold >= 0))
         bad = "threshold must be >= 0";
     else if (c->max_reposition < 0 || c->max_insert < 0 || c->max_iter < 0 ||
-             c->max_mirror < 0)
+             c->max_mirror < 0 || c->opt_nodes < 0)
         bad = "iteration counts must be >= 0";
     else if (!(c->stall >= 0 && c->stall < 1))
         bad = "stall must be in [0, 1)";
@@ -55,10 +58,12 @@ int fm_comp_cfg_check(const fm_comp_cfg *c, fm_error *err)
     else if (!(c->fd_pos > 0 && c->fd_pos < c->bound_pos) ||
              !(c->fd_vel > 0 && c->fd_vel < c->bound_vel))
         bad = "finite-difference steps must be > 0 and inside the bounds";
+    else if (!(c->edge_weight > 0 && c->edge_weight < 1e6))
+        bad = "edge weight must be in (0, 1e6)";
     else if (!(c->rejoin >= 0 && c->rejoin < 1))
         bad = "rejoin must be in [0, 1)";
-    else if (!(c->margin >= 0) || c->threads < 0)
-        bad = "margin and threads must be >= 0";
+    else if (!(c->margin >= 0) || !(c->min_spacing >= 0) || c->threads < 0)
+        bad = "margin, min_spacing and threads must be >= 0";
     if (bad) {
         fm_error_set(err, FM_BADINPUT, "compensation: %s", bad);
         return FM_BADINPUT;
@@ -140,20 +145,55 @@ typedef struct comp {
     const fm_progress *prog;
     int threads, stage;
     const fm_simrun *proto; /* prepared run the simulations copy, or NULL */
+    /* the entry into and exit from the material (ideal engagement) and the
+     * half-width of the sections around them, s (NaN: not known yet) */
+    double t_in, t_out, dt_edge;
 } comp;
+
+// gamma of eq. 8 at a step: 0 out of matter, 1 in matter, edge_weight in
+// the sections around the entry and the exit
+static double gamma_at(const comp *c, const rec *r, long k)
+{
+    if (!r->in[k])
+        return 0;
+    double t = r->t[k], w = c->cfg->edge_weight;
+    if (w != 1 && (fabs(t - c->t_in) <= c->dt_edge ||
+                   fabs(t - c->t_out) <= c->dt_edge))
+        return w;
+    return 1;
+}
 
 /* a windowed run stops after FM_COMP_QUIET steps within cfg.rejoin of
  * its largest difference from the base run */
 #define FM_COMP_QUIET 1000
 
+// the entry into and exit from the material in a record (the ideal
+// engagement: the same for every run) and the sections around them
+static void find_edges(comp *c, const rec *rc)
+{
+    c->t_in = c->t_out = NAN;
+    for (long k = 0; k < rc->n; k++)
+        if (rc->in[k]) {
+            if (isnan(c->t_in))
+                c->t_in = rc->t[k];
+            c->t_out = rc->t[k];
+        }
+    const fm_job *j = &c->sj->job;
+    double feed = j->mill.tool.teeth * j->feed_per_tooth * j->rpm / 60;
+    double margin = c->cfg->margin > 0 ? c->cfg->margin
+                                       : j->mill.tool.diameter / 2;
+    c->dt_edge = margin / feed;
+}
+
 // the cost of eq. 8 over a record
-static double rec_cost(const rec *r)
+static double rec_cost(const comp *c, const rec *r)
 {
     double cost = 0;
     for (long k = 0; k < r->n; k++)
         if (r->in[k]) {
             const double *d = r->dev + 3 * k;
-            cost += d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            cost += gamma_at(c, r, k) * (d[0] * d[0] + d[1] * d[1] +
+                                         d[2] * d[2]);
         }
     return cost;
 }
@@ -185,7 +225,7 @@ static int simulate_keep(const comp *c, const fm_traj *tr, rec *rc,
     }
     if (code == FM_OK) {
         memset(ev, 0, sizeof *ev);
-        ev->cost = rec_cost(out);
+        ev->cost = rec_cost(c, out);
         ev->dev_n = r.dev_n;
         ev->dev_3d = r.dev_3d;
         if (surface) {
@@ -592,38 +632,78 @@ static int mirrored(const comp *c, const fm_traj *cur, const rec *rc,
     return code;
 }
 
-// mirroring rounds, each the full move, then half, then a quarter, until
-// one lowers the cost; rounds repeat while the gain is above stall.
-// Returns the rounds accepted, -1 on failure.
-static int mirror_rounds(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
-                         int rounds, fm_error *err)
+// the candidates cand[0..n) simulated in one parallel batch; the best that
+// lowers the current cost replaces *cur.  Returns 1 if one did (its gain
+// into *gain), 0 if none, -1 on failure.  The candidates are freed.
+static int take_best(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
+                     fm_traj *cand, int n, double *gain, fm_error *err)
+{
+    rec crec[4] = {{0}};
+    fm_comp_eval cev[4];
+    int code = run_batch_s(c, cand, crec, cev, n, 1, err), best = -1;
+    for (int i = 0; i < n && code == FM_OK; i++)
+        if (cev[i].cost < ev->cost && (best < 0 || cev[i].cost < cev[best].cost))
+            best = i;
+    if (best >= 0) {
+        *gain = 1 - cev[best].cost / ev->cost;
+        take(cur, rc, ev, &cand[best], &crec[best], &cev[best]);
+    }
+    for (int i = 0; i < n; i++) {
+        fm_traj_free(&cand[i]);
+        rec_free(&crec[i]);
+    }
+    return code != FM_OK ? -1 : best >= 0;
+}
+
+/* the step sizes a round tries: the full move and half of it in one
+ * parallel batch (both, whatever the thread count: results must not
+ * depend on it), then a quarter if neither lowers the cost.  Where the
+ * error varies within a section its mean overshoots at the node, and the
+ * full move alone can make things worse. */
+static const double alpha_batch[2][2] = {{1, 0.5}, {0.25, 0}};
+
+typedef int (*move_fn)(const comp *c, const fm_traj *cur, const rec *rc,
+                       double alpha, fm_traj *cand, fm_error *err);
+
+// rounds of a move (mirroring, repositioning), each at the step sizes
+// above, while a round lowers the cost by at least stall; returns the
+// rounds accepted, -1 on failure
+static int rounds_of(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
+                     move_fn move, int rounds, const char *stage,
+                     fm_error *err)
 {
     int kept = 0;
     for (int it = 0; it < rounds; it++) {
         int better = 0;
         double gain = 0;
-        for (double alpha = 1; alpha > 0.2 && !better; alpha *= 0.5) {
-            fm_traj cand = {0};
-            rec crec = {0};
-            fm_comp_eval cev;
-            int code = mirrored(c, cur, rc, alpha, &cand, err);
-            if (code == FM_OK)
-                code = sim1(c, &cand, &crec, &cev, err);
-            if (code == FM_OK && cev.cost < ev->cost) {
-                better = 1;
-                gain = 1 - cev.cost / ev->cost;
-                take(cur, rc, ev, &cand, &crec, &cev);
-                kept++;
-            }
-            fm_traj_free(&cand);
-            rec_free(&crec);
+        for (int b = 0; b < 2 && !better; b++) {
+            fm_traj cand[2] = {{0}};
+            int n = 0, code = FM_OK;
+            for (; n < 2 && alpha_batch[b][n] > 0 && code == FM_OK; n++)
+                code = move(c, cur, rc, alpha_batch[b][n], &cand[n], err);
+            better = code == FM_OK ? take_best(c, cur, rc, ev, cand, n,
+                                               &gain, err)
+                                   : -1;
             if (code != FM_OK)
+                for (int i = 0; i < n; i++)
+                    fm_traj_free(&cand[i]);
+            if (better < 0)
                 return -1;
         }
+        kept += better;
+        if (stage)
+            progress(c, stage, it + 1, rounds);
         if (!better || gain < c->cfg->stall)
             break;
     }
     return kept;
+}
+
+// mirroring rounds (rounds_of); returns the rounds accepted, -1 on failure
+static int mirror_rounds(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
+                         int rounds, fm_error *err)
+{
+    return rounds_of(c, cur, rc, ev, mirrored, rounds, NULL, err);
 }
 
 // stage 1, the paper's mirroring: one round
@@ -660,60 +740,52 @@ static int moved_nodes(const comp *c, const fm_traj *cur, const rec *rc,
     return FM_OK;
 }
 
-// Repositioning rounds until the gain stalls; returns the rounds accepted
-// (-1 on failure).  A round tries the full move first and then halves it
-// (twice at most): where the error varies within a section its mean
-// overshoots at the node, and the paper's rule alone can make things
-// worse.
+// Repositioning rounds until the gain stalls (rounds_of); returns the
+// rounds accepted (-1 on failure)
 static int reposition(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
                       fm_error *err)
 {
-    int kept = 0;
-    for (int it = 0; it < c->cfg->max_reposition; it++) {
-        int better = 0;
-        double gain = 0;
-        for (double alpha = 1; alpha > 0.2 && !better; alpha *= 0.5) {
-            fm_traj cand = {0};
-            rec crec = {0};
-            fm_comp_eval cev;
-            if (moved_nodes(c, cur, rc, alpha, &cand, err) != FM_OK ||
-                sim1(c, &cand, &crec, &cev, err) != FM_OK) {
-                fm_traj_free(&cand);
-                rec_free(&crec);
-                return -1;
-            }
-            if (cev.cost < ev->cost) {
-                better = 1;
-                gain = 1 - cev.cost / ev->cost;
-                take(cur, rc, ev, &cand, &crec, &cev);
-                kept++;
-            }
-            fm_traj_free(&cand);
-            rec_free(&crec);
-        }
-        progress(c, "reposition", it + 1, c->cfg->max_reposition);
-        if (!better || gain < c->cfg->stall)
-            break;
-    }
-    return kept;
+    return rounds_of(c, cur, rc, ev, moved_nodes, c->cfg->max_reposition,
+                     "reposition", err);
 }
 
-// the largest in-matter error over [t0, t1) and its time, away from the
-// nodes (not within 10 steps of one: a node cannot go where one is);
-// -1 if there is no such step
+// the largest in-matter error over [t0, t1) and its time, at least gap
+// from the nodes of tr (tr NULL: anywhere); -1 if there is no such step
 static double worst_in(const rec *r, const fm_traj *tr, double t0,
-                       double t1, double *t)
+                       double t1, double gap, double *t);
+
+// how close to a node insertion may put another: min_spacing of path
+// (default half the tool radius), and at least 10 steps.  Nodes closer
+// than the structure's response can follow only make mirroring ring
+// (measured on the tool mass: 32 nodes at 1 mm, RMS 77 um; 3 nodes at
+// 2.5 mm, RMS 40 um)
+static double min_gap(const comp *c, const rec *r)
 {
-    double best = -1, gap = r->n > 1 ? 10 * (r->t[1] - r->t[0]) : 0;
+    const fm_job *j = &c->sj->job;
+    double feed = j->mill.tool.teeth * j->feed_per_tooth * j->rpm / 60;
+    double d = c->cfg->min_spacing > 0 ? c->cfg->min_spacing
+                                       : j->mill.tool.diameter / 4;
+    double steps = r->n > 1 ? 10 * (r->t[1] - r->t[0]) : 0;
+    return fmax(d / feed, steps);
+}
+
+// the largest in-matter error over [t0, t1) and its time, at least gap
+// from the nodes of tr (tr NULL: anywhere); -1 if there is no such step
+static double worst_in(const rec *r, const fm_traj *tr, double t0,
+                       double t1, double gap, double *t)
+{
+    double best = -1;
     int j = 0;
     for (long k = 0; k < r->n; k++) {
         if (!r->in[k] || r->t[k] < t0 || r->t[k] >= t1)
             continue;
-        while (j + 1 < tr->n && tr->node[j + 1].t <= r->t[k])
-            j++;
-        if (fabs(r->t[k] - tr->node[j].t) < gap ||
-            (j + 1 < tr->n && fabs(tr->node[j + 1].t - r->t[k]) < gap))
-            continue;
+        if (tr) {
+            while (j + 1 < tr->n && tr->node[j + 1].t <= r->t[k])
+                j++;
+            if (fabs(r->t[k] - tr->node[j].t) < gap ||
+                (j + 1 < tr->n && fabs(tr->node[j + 1].t - r->t[k]) < gap))
+                continue;
+        }
         const double *d = r->dev + 3 * k;
         double v = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         if (v > best)
@@ -748,8 +820,8 @@ static int stage_insert(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
         }
         for (int i = 0; i + 1 < cur->n && nt < room; i++) {
             double t = 0;
-            if (worst_in(rc, cur, cur->node[i].t, cur->node[i + 1].t, &t) >
-                c->cfg->threshold)
+            if (worst_in(rc, cur, cur->node[i].t, cur->node[i + 1].t,
+                         min_gap(c, rc), &t) > c->cfg->threshold)
                 ts[nt++] = t;
         }
         int added = 0;
@@ -843,14 +915,37 @@ static int make_vars(opt *o, const rec *rc, fm_error *err)
         fm_error_set(err, FM_FAIL, "out of memory");
         return FM_FAIL;
     }
+    // the design nodes: those whose two sections hold steps in matter,
+    // and of them the opt_nodes with the largest error there (0: all)
+    double *score = malloc((tr->n + 1) * sizeof *score);
+    if (!score) {
+        fm_error_set(err, FM_FAIL, "out of memory");
+        return FM_FAIL;
+    }
+    int nd = 0;
     for (int i = 0; i < tr->n; i++) {
-        double e[3];
+        double e[3], t;
         double ta = i > 0 ? tr->node[i - 1].t : -INFINITY;
         double tb = i + 1 < tr->n ? tr->node[i + 1].t : INFINITY;
-        if (!section_mean(rc, ta, tb, e))
-            continue; // moves nothing in matter
+        score[i] = section_mean(rc, ta, tb, e) ? fmax(0, worst_in(rc, NULL, ta, tb, 0, &t)) : -1;
+        nd += score[i] >= 0;
+    }
+    double cut = -1;
+    if (c->cfg->opt_nodes > 0 && nd > c->cfg->opt_nodes) {
+        // the opt_nodes-th largest score
+        for (int r = 0; r < c->cfg->opt_nodes; r++) {
+            double best = -1;
+            for (int i = 0; i < tr->n; i++)
+                if (score[i] > best && (r == 0 || score[i] < cut))
+                    best = score[i];
+            cut = best;
+        }
+    }
+    for (int i = 0; i < tr->n; i++) {
+        if (score[i] < 0 || (cut >= 0 && score[i] < cut))
+            continue; // moves nothing in matter, or little error there
         for (int a = 0; a < na; a++)
-            for (int pv = 0; pv < 2; pv++) {
+            for (int pv = 0; pv < (c->cfg->opt_vel ? 2 : 1); pv++) {
                 var *v = &o->v[o->nv];
                 v->node = i;
                 v->comp = ax[a] + 3 * pv;
@@ -861,6 +956,7 @@ static int make_vars(opt *o, const rec *rc, fm_error *err)
                 o->x[o->nv++] = x0;
             }
     }
+    free(score);
     return FM_OK;
 }
 
@@ -1009,8 +1105,9 @@ static int cost_and_grad(opt *o, const double *x, double *f, double *g,
                 if (!rc0.in[k])
                     continue;
                 const double *d = w->dev + 3 * m, *d0 = rc0.dev + 3 * k;
-                fj += d[0] * d[0] + d[1] * d[1] + d[2] * d[2] -
-                      (d0[0] * d0[0] + d0[1] * d0[1] + d0[2] * d0[2]);
+                fj += gamma_at(c, &rc0, k) *
+                      (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] -
+                       (d0[0] * d0[0] + d0[1] * d0[1] + d0[2] * d0[2]));
             }
             g[j] = (fj - ev0.cost) / o->v[j].h;
             hist_add(c, fj);
@@ -1032,9 +1129,10 @@ static int cost_and_grad(opt *o, const double *x, double *f, double *g,
                     long k = w->k0 + 1 + m;
                     if (row[k] < 0)
                         continue;
+                    double sw = sqrt(gamma_at(c, &rc0, k));
                     for (int a = 0; a < 3; a++)
                         o->J[j * o->nres + row[k] + a] =
-                            (w->dev[3 * m + a] - rc0.dev[3 * k + a]) /
+                            sw * (w->dev[3 * m + a] - rc0.dev[3 * k + a]) /
                             o->v[j].h;
                 }
             }
@@ -1125,9 +1223,11 @@ static int optimise_gn(opt *o)
         long k2 = 0;
         const rec *br = &o->base_rec;
         for (long k = 0; k < br->n; k++)
-            if (br->in[k])
+            if (br->in[k]) {
+                double sw = sqrt(gamma_at(o->c, br, k));
                 for (int a = 0; a < 3; a++)
-                    r[k2++] = br->dev[3 * k + a];
+                    r[k2++] = sw * br->dev[3 * k + a];
+            }
         for (int i = 0; i < nv; i++) {
             const double *Ji = o->J + (size_t)i * o->nres;
             double s = 0;
@@ -1209,7 +1309,7 @@ int fm_comp_cost(const fm_simjob *sj, const fm_model *m, const double *param,
     fm_comp_result res = {0};
     long nc = sysconf(_SC_NPROCESSORS_ONLN);
     comp c = {sj, m, param, cfg, &res, NULL,
-              cfg->threads ? cfg->threads : (int)(nc > 0 ? nc : 1), 0, NULL};
+              cfg->threads ? cfg->threads : (int)(nc > 0 ? nc : 1), 0, NULL, NAN, NAN, 0};
     opt o = {.c = &c, .base = nodes, .err = err};
     rec rc = {0};
     fm_comp_eval ev;
@@ -1222,6 +1322,10 @@ int fm_comp_cost(const fm_simjob *sj, const fm_model *m, const double *param,
     memcpy(r0.param, param, m->nparam * sizeof *param);
     c.proto = &r0;
     code = sim1(&c, nodes, &rc, &ev, err);
+    if (code == FM_OK) {
+        find_edges(&c, &rc);
+        ev.cost = rec_cost(&c, &rc);
+    }
     if (code == FM_OK)
         code = make_vars(&o, &rc, err);
     o.best_ev.cost = -1; // keep no "best" nodes
@@ -1262,22 +1366,11 @@ int fm_comp_cost(const fm_simjob *sj, const fm_model *m, const double *param,
 
 // nodes around the entry into and the exit from the material and one in
 // the middle of the cut (paper section 4), from the ideal engagement
-static int initial_nodes(comp *c, fm_traj *tr, const rec *rc, fm_error *err)
+static int initial_nodes(comp *c, fm_traj *tr, fm_error *err)
 {
-    double t_in = NAN, t_out = NAN;
-    for (long k = 0; k < rc->n; k++)
-        if (rc->in[k]) {
-            if (isnan(t_in))
-                t_in = rc->t[k];
-            t_out = rc->t[k];
-        }
+    double t_in = c->t_in, t_out = c->t_out, dt = c->dt_edge;
     if (isnan(t_in))
         return FM_OK; // never in matter: nothing to compensate
-    const fm_job *j = &c->sj->job;
-    double feed = j->mill.tool.teeth * j->feed_per_tooth * j->rpm / 60;
-    double margin = c->cfg->margin > 0 ? c->cfg->margin
-                                       : j->mill.tool.diameter / 2;
-    double dt = margin / feed;
     double ts[5] = {t_in - dt, t_in + dt, 0.5 * (t_in + t_out), t_out - dt,
                     t_out + dt};
     double t0 = tr->node[0].t, t1 = tr->node[tr->n - 1].t;
@@ -1300,7 +1393,7 @@ int fm_comp_run(const fm_simjob *sj, const fm_model *m, const double *param,
     double t_start = fm_now();
     long nc = sysconf(_SC_NPROCESSORS_ONLN);
     comp c = {sj, m, param, cfg, res, prog,
-              cfg->threads ? cfg->threads : (int)(nc > 0 ? nc : 1), 0, NULL};
+              cfg->threads ? cfg->threads : (int)(nc > 0 ? nc : 1), 0, NULL, NAN, NAN, 0};
     fm_traj cur = {0};
     rec rc = {0};
     fm_comp_eval ev;
@@ -1317,9 +1410,15 @@ int fm_comp_run(const fm_simjob *sj, const fm_model *m, const double *param,
     long s0 = 0;
     if (code == FM_OK)
         code = sim1(&c, &cur, &rc, &ev, err);
+    if (code == FM_OK) { // gamma needs the edges, known from the run
+        find_edges(&c, &rc);
+        ev.cost = rec_cost(&c, &rc);
+        if (res->nhist > 0)
+            res->hist[res->nhist - 1].cost = ev.cost;
+    }
     // inserted on the curve, the extra nodes leave the run as it is
     if (code == FM_OK)
-        code = initial_nodes(&c, &cur, &rc, err);
+        code = initial_nodes(&c, &cur, err);
     if (code == FM_OK)
         code = fm_traj_copy(&res->initial, &cur, err);
     res->nodes_initial = cur.n;
@@ -1387,7 +1486,7 @@ int fm_comp_evaluate(const fm_simjob *sj, const fm_model *m,
     fm_comp_cfg cfg;
     fm_comp_cfg_defaults(&cfg);
     fm_comp_result res = {0};
-    comp c = {sj, m, param, &cfg, &res, NULL, 1, 0, NULL};
+    comp c = {sj, m, param, &cfg, &res, NULL, 1, 0, NULL, NAN, NAN, 0};
     int code = simulate(&c, nodes, NULL, ev, 1, err);
     fm_comp_result_free(&res);
     return code;

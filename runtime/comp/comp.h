@@ -42,9 +42,16 @@ typedef struct fm_comp_cfg {
     double stall;          /* relative gain below which repositioning ends */
     double threshold;      /* insertion: target max |error| in matter, m  */
     int max_insert;        /* nodes insertion may add                     */
+    double min_spacing;    /* insertion keeps nodes this far apart (path
+                              length, m; 0: a quarter of the tool
+                              diameter)                                   */
     int max_mirror;        /* mirroring rounds after each insertion round */
     enum fm_comp_method method;
     int max_iter;          /* optimisation iterations (gradients)         */
+    int opt_nodes;         /* design nodes: the opt_nodes with the largest
+                              error in their sections (0: every node that
+                              bounds a section in matter)                 */
+    int opt_vel;           /* 1: their velocities too; 0: positions only  */
     double bound_pos;      /* eq. 9 bounds: +- around the start, m        */
     double bound_vel;      /* m/s                                         */
     double fd_pos, fd_vel; /* finite-difference steps, m and m/s          */
@@ -53,10 +60,16 @@ typedef struct fm_comp_cfg {
                               the base run (0: runs to the end)           */
     double margin;         /* entry/exit nodes this far from the edge, m;
                               0: the tool radius                          */
+    double edge_weight;    /* gamma of eq. 8 within margin of the entry
+                              and the exit (1: the paper's)               */
     int threads;           /* parallel simulations; 0: the cores          */
 } fm_comp_cfg;
 
 void fm_comp_cfg_defaults(fm_comp_cfg *c);
+/* the settings of a job's `compensation:` section (compjob.c; units as
+ * the command line's: um, mm, mm/s) over *c; none, *c unchanged.
+ * FM_BADINPUT and file:line:col for a bad key or value */
+int fm_comp_cfg_from_job(fm_comp_cfg *c, const char *file, fm_error *err);
 /* FM_BADINPUT and a message for a value out of range */
 int fm_comp_cfg_check(const fm_comp_cfg *c, fm_error *err);
 

@@ -185,6 +185,22 @@ for w in names + ["Settings", "evaluate-on", "L-BFGS", "toolmass",
 assert "%.2f" % (e1["3d"]["max"] * 1e6) in h
 PY
 
+#---- the job's compensation section sets the defaults, options win ----
+comp "$src/tests/data/jobs/comp_section.yaml" -o "$tmp/section" --no-plots \
+    --method gauss-newton 2> /dev/null
+python3 - "$tmp/section/summary.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+c = s["settings"]
+assert [st["name"] for st in s["stages"]] == ["initial", "mirror"], s["stages"]
+assert c["mirror"] and not c["reposition"] and not c["insert"], c
+assert not c["optimise"], c
+assert c["method"] == "gauss-newton", c          # the option over the job
+assert abs(c["threshold"] - 25e-6) < 1e-18, c    # um in the job
+assert abs(c["min_spacing"] - 3e-3) < 1e-15, c   # mm in the job
+assert c["opt_vel"] is False and c["max_iter"] == 4, c
+PY
+
 #---- failures: exit 2, a message, and the previous result untouched ----
 cp -a "$tmp/good" "$tmp/ref"
 # expect_fail REGEX ARGS...: run into $tmp/good, check exit 2, stderr
@@ -202,6 +218,11 @@ expect_fail() {
     diff -r "$tmp/ref" "$tmp/good" >/dev/null ||
         fail "compensate $*: the previous result changed"
 }
+# the job's compensation section: bad keys and values at file:line:col
+expect_fail "comp_bad_key.yaml:49:3: unknown key 'opt_nodez'" \
+    "$src/tests/data/jobs/comp_bad_key.yaml"
+expect_fail "comp_bad_value.yaml:49:13: integer '-1' is out of range" \
+    "$src/tests/data/jobs/comp_bad_value.yaml"
 expect_fail "threshold must be >= 0" "$job" --threshold -1
 expect_fail "--threshold: 'x' is not a number" "$job" --threshold x
 expect_fail "bounds must be > 0 \(an empty interval" "$job" --bound-pos 0

@@ -164,6 +164,20 @@ expect_fail 2 "want NAME=VALUE" "$jobs/sim_toolmass_short.yaml" \
     --param k_tool_x
 expect_fail 2 "'1e5x' is not a number" "$jobs/sim_toolmass_short.yaml" \
     --param k_tool_x=1e5x
+expect_fail 2 "every: '0' is not a whole number" \
+    "$jobs/sim_toolmass_short.yaml" --every 0
+# --every 7: every 7th row of the full run, the same summary figures
+sim "$jobs/sim_toolmass_short.yaml" -o "$tmp/every" --every 7 --no-plots
+python3 - "$tmp/good" "$tmp/every" <<'PY'
+import json, sys
+full = open(sys.argv[1] + "/timeseries.csv").read().splitlines()
+some = open(sys.argv[2] + "/timeseries.csv").read().splitlines()
+assert some[0] == full[0], "header"
+assert some[1:] == full[1::7], (len(some), len(full))
+a = json.load(open(sys.argv[1] + "/summary.json"))["deviation_in_matter"]
+b = json.load(open(sys.argv[2] + "/summary.json"))["deviation_in_matter"]
+assert a == b, (a, b)
+PY
 # a model without a TCP
 grep -v '^tcp:' "$src/models/toolmass.yaml" > "$tmp/notcp.yaml"
 line=$(grep -n '^tcp:' "$src/models/toolmass.yaml" | cut -d: -f1)
