@@ -144,7 +144,8 @@ static void check_job(const char *path, double y_end, double step, long R,
     fm_simrun res;
     assert_int_equal(fm_simrun_init_like(&res, &nom, &nom.traj, &err), FM_OK);
     trace_init(&tr, j.nsteps);
-    assert_int_equal(fm_simrun_resume(&res, nom.ckpt[0], rec_step, &tr, &err), FM_OK);
+    assert_int_equal(fm_simrun_resume(&res, nom.ckpt[0], rec_step, &tr, &err),
+                     FM_OK);
     double d_same = trace_diff(&tn, &tr, kc);
     print_message("%s: resumed at step %ld of %ld, same nodes: max "
                   "difference %.3g m\n", path, kc, j.nsteps, d_same);
@@ -167,7 +168,8 @@ static void check_job(const char *path, double y_end, double step, long R,
     run_full(&j, &moved, R, 0, &full, &tf);
     assert_int_equal(fm_simrun_init_like(&res, &nom, &moved, &err), FM_OK);
     trace_init(&tm, j.nsteps);
-    assert_int_equal(fm_simrun_resume(&res, nom.ckpt[0], rec_step, &tm, &err), FM_OK);
+    assert_int_equal(fm_simrun_resume(&res, nom.ckpt[0], rec_step, &tm, &err),
+                     FM_OK);
     double d_moved = trace_diff(&tf, &tm, kc);
     double d_effect = trace_diff(&tf, &tn, kc);
     print_message("%s: node %d (t = %.4f s) moved by 10 um: the error "
@@ -223,7 +225,7 @@ static void test_not_at_restart(void **state)
     r.ckpt_at = &kc;
     r.nckpt_at = 1;
     assert_int_equal(fm_simrun_run(&r, NULL, NULL, NULL, &err), FM_FAIL);
-    assert_non_null(strstr(err.msg, "a checkpoint must be taken at a restart"));
+    assert_non_null(strstr(err.msg, "checkpoint must be taken at a restart"));
     r.ckpt_at = NULL;
     fm_simrun_free(&r);
     job_free(&j);

@@ -86,8 +86,9 @@ static void help(void)
            "                         trajectory, um (1)\n"
            "  --backend B            cc (default) or tcc\n"
            "  --no-plots             skip gnuplot\n"
-           "  --progress             stage, iteration, cost and time on "
-           "stderr\n\n"
+           "  --progress             on stderr, per round: stage, cost, "
+           "simulations,\n"
+           "                         time, and the stage's time left\n\n"
            "exit codes: 0 success, 1 failure, 2 bad usage or input\n");
 }
 

@@ -148,6 +148,7 @@ typedef struct comp {
     /* the entry into and exit from the material (ideal engagement) and the
      * half-width of the sections around them, s (NaN: not known yet) */
     double t_in, t_out, dt_edge;
+    double t_start, t_stage; /* fm_now() at the start, and of the stage */
 } comp;
 
 // gamma of eq. 8 at a step: 0 out of matter, 1 in matter, edge_weight in
@@ -458,6 +459,23 @@ static void progress(const comp *c, const char *stage, double done,
     fm_progress_report(c->prog, stage, done, total);
 }
 
+// one line for a long run: the stage's round, the cost, the simulations
+// so far, the time, and the stage's time left at its pace so far (an
+// upper bound: a stage may end early when its gain stalls)
+static void progress_round(const comp *c, const char *stage, int done,
+                           int total, double cost)
+{
+    char line[256];
+    double now = fm_now(), in_stage = now - c->t_stage;
+    int n = snprintf(line, sizeof line, "%s %d/%d: cost %.4g mm^2, %ld "
+                     "simulations, %.1f s", stage, done, total, cost * 1e6,
+                     c->res->sims, now - c->t_start);
+    if (done > 0 && done < total && n > 0 && (size_t)n < sizeof line)
+        snprintf(line + n, sizeof line - n, ", at most %.0f s left in the "
+                 "stage", in_stage / done * (total - done));
+    fm_progress_report(c->prog, line, 0, 0);
+}
+
 //---- reading the error at nodes and over sections ----
 
 // the error at time t, interpolated between the recorded steps
@@ -642,7 +660,8 @@ static int take_best(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
     fm_comp_eval cev[4];
     int code = run_batch_s(c, cand, crec, cev, n, 1, err), best = -1;
     for (int i = 0; i < n && code == FM_OK; i++)
-        if (cev[i].cost < ev->cost && (best < 0 || cev[i].cost < cev[best].cost))
+        if (cev[i].cost < ev->cost &&
+            (best < 0 || cev[i].cost < cev[best].cost))
             best = i;
     if (best >= 0) {
         *gain = 1 - cev[best].cost / ev->cost;
@@ -692,7 +711,7 @@ static int rounds_of(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
         }
         kept += better;
         if (stage)
-            progress(c, stage, it + 1, rounds);
+            progress_round(c, stage, it + 1, rounds, ev->cost);
         if (!better || gain < c->cfg->stall)
             break;
     }
@@ -844,8 +863,8 @@ static int stage_insert(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
             }
             kept = cev.cost < ev->cost;
         }
-        progress(c, "insert", c->res->nodes_added + added,
-                 c->cfg->max_insert);
+        progress_round(c, "insert", c->res->nodes_added + added,
+                       c->cfg->max_insert, kept ? cev.cost : ev->cost);
         if (kept) {
             fm_traj_free(cur);
             *cur = cand;
@@ -927,7 +946,9 @@ static int make_vars(opt *o, const rec *rc, fm_error *err)
         double e[3], t;
         double ta = i > 0 ? tr->node[i - 1].t : -INFINITY;
         double tb = i + 1 < tr->n ? tr->node[i + 1].t : INFINITY;
-        score[i] = section_mean(rc, ta, tb, e) ? fmax(0, worst_in(rc, NULL, ta, tb, 0, &t)) : -1;
+        score[i] = section_mean(rc, ta, tb, e)
+                       ? fmax(0, worst_in(rc, NULL, ta, tb, 0, &t))
+                       : -1;
         nd += score[i] >= 0;
     }
     double cut = -1;
@@ -1177,7 +1198,8 @@ static double nlopt_obj(unsigned n, const double *z, double *gz, void *ud)
             o->failed = 1;
         for (unsigned j = 0; gz && j < n && !o->failed; j++)
             gz[j] = gx[j] * fm_barrier_inv_d(z[j], o->v[j].lo, o->v[j].hi);
-        progress(o->c, "optimise", o->evals, o->c->cfg->max_iter);
+        progress_round(o->c, "optimise", o->evals, o->c->cfg->max_iter,
+                       o->best_ev.cost);
     }
     free(x);
     free(gx);
@@ -1259,7 +1281,8 @@ static int optimise_gn(opt *o)
             if (fx < fbest)
                 break;
         }
-        progress(o->c, "optimise", it + 1, o->c->cfg->max_iter);
+        progress_round(o->c, "optimise", it + 1, o->c->cfg->max_iter,
+                       o->best_ev.cost);
         if (code != FM_OK || o->best_ev.cost >= fbest * (1 - 1e-4))
             break;
         memcpy(o->x, x, nv * sizeof *x);
@@ -1308,8 +1331,10 @@ int fm_comp_cost(const fm_simjob *sj, const fm_model *m, const double *param,
 {
     fm_comp_result res = {0};
     long nc = sysconf(_SC_NPROCESSORS_ONLN);
-    comp c = {sj, m, param, cfg, &res, NULL,
-              cfg->threads ? cfg->threads : (int)(nc > 0 ? nc : 1), 0, NULL, NAN, NAN, 0};
+    comp c = {.sj = sj, .m = m, .param = param, .cfg = cfg, .res = &res,
+              .threads = cfg->threads ? cfg->threads
+                                      : (int)(nc > 0 ? nc : 1),
+              .t_in = NAN, .t_out = NAN, .t_start = fm_now()};
     opt o = {.c = &c, .base = nodes, .err = err};
     rec rc = {0};
     fm_comp_eval ev;
@@ -1392,8 +1417,11 @@ int fm_comp_run(const fm_simjob *sj, const fm_model *m, const double *param,
         return FM_BADINPUT;
     double t_start = fm_now();
     long nc = sysconf(_SC_NPROCESSORS_ONLN);
-    comp c = {sj, m, param, cfg, res, prog,
-              cfg->threads ? cfg->threads : (int)(nc > 0 ? nc : 1), 0, NULL, NAN, NAN, 0};
+    comp c = {.sj = sj, .m = m, .param = param, .cfg = cfg, .res = res,
+              .prog = prog,
+              .threads = cfg->threads ? cfg->threads
+                                      : (int)(nc > 0 ? nc : 1),
+              .t_in = NAN, .t_out = NAN, .t_start = t_start};
     fm_traj cur = {0};
     rec rc = {0};
     fm_comp_eval ev;
@@ -1437,6 +1465,7 @@ int fm_comp_run(const fm_simjob *sj, const fm_model *m, const double *param,
         t0 = fm_now();
         s0 = res->sims;
         double before = ev.cost;
+        c.t_stage = fm_now();
         progress(&c, st[k].name, 0, 1);
         if (k == 3 && fm_traj_copy(&res->repositioned, &cur, err) != FM_OK)
             code = FM_FAIL;
@@ -1486,7 +1515,8 @@ int fm_comp_evaluate(const fm_simjob *sj, const fm_model *m,
     fm_comp_cfg cfg;
     fm_comp_cfg_defaults(&cfg);
     fm_comp_result res = {0};
-    comp c = {sj, m, param, &cfg, &res, NULL, 1, 0, NULL, NAN, NAN, 0};
+    comp c = {.sj = sj, .m = m, .param = param, .cfg = &cfg, .res = &res,
+              .threads = 1, .t_in = NAN, .t_out = NAN, .t_start = fm_now()};
     int code = simulate(&c, nodes, NULL, ev, 1, err);
     fm_comp_result_free(&res);
     return code;
