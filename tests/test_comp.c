@@ -522,6 +522,50 @@ static void poly_at(const gpoly *g, double t, double x[3], double *dist_to,
     *dist_to = best;
 }
 
+// node time codes as design variables (--opt-time): the forward
+// difference of a time code is what it claims, as test_gradient's
+static void test_time_gradient(void **state)
+{
+    (void)state;
+    assert_true(fx.ok);
+    if (vg) {
+        print_message("FM_VALGRIND: time-code gradient not checked\n");
+        return;
+    }
+    fm_error err = {0};
+    fm_comp_cfg cfg = fx.cfg;
+    cfg.opt_time = 1;
+    cfg.opt_nodes = 1; // the node(s) of largest error: p, v, and time
+    const fm_traj *base = &fx.res.repositioned;
+    int nv = 0, cap = 7 * base->n;
+    double *x0 = calloc(cap, sizeof *x0), *g = calloc(cap, sizeof *g), f0;
+    assert_non_null(x0);
+    assert_non_null(g);
+    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, &cfg, base, &nv,
+                                  x0, NULL, 0, NULL, NULL, &err), FM_OK);
+    // per design node x, y: p and v, then t (two nodes may tie)
+    assert_true(nv == 5 || nv == 10);
+    // its value is a time between the path's ends
+    assert_true(x0[4] > base->node[0].t && x0[4] < base->node[base->n - 1].t);
+    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, &cfg, base, &nv,
+                                  NULL, x0, 1, &f0, g, &err), FM_OK);
+    double h = cfg.fd_time, f[2], *x = calloc(2 * nv, sizeof *x);
+    assert_non_null(x);
+    for (int s = 0; s < 2; s++) {
+        memcpy(x + s * nv, x0, nv * sizeof *x);
+        x[s * nv + 4] += s ? -h : h;
+    }
+    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, &cfg, base, &nv,
+                                  NULL, x, 2, f, NULL, &err), FM_OK);
+    double gc = (f[0] - f[1]) / (2 * h);
+    double bias = 0.5 * (f[0] - 2 * f0 + f[1]) / h;
+    print_message("time code of node %.4f s: forward %+.6e, central %+.6e, "
+                  "h/2 f'' %+.2e m^2/s\n", x0[4], g[4], gc, bias);
+    assert_true(fabs(gc) > 0); // the time code moves the cost
+    assert_close(g[4] - bias, gc, 1e-3, 0);
+    free(x0), free(g), free(x);
+}
+
 static void test_gcode(void **state)
 {
     (void)state;
@@ -630,6 +674,7 @@ int main(void)
         cmocka_unit_test(test_reduces_error),
         cmocka_unit_test(test_nodes_roundtrip),
         cmocka_unit_test(test_gradient),
+        cmocka_unit_test(test_time_gradient),
         cmocka_unit_test(test_gcode),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -68,6 +68,7 @@ static void help(void)
            "                         around them (8; 0: every machining "
            "node)\n"
            "  --opt-vel 0|1          optimise the node velocities too (1)\n"
+           "  --opt-time 0|1         and their time codes (0)\n"
            "  --edge-weight W        gamma of eq. 8 around the entry and "
            "exit (1)\n"
            "  --rejoin R             a perturbed run of the optimisation "
@@ -221,6 +222,10 @@ static int parse(int argc, char **argv, opts *o, fm_comp_cfg *cfg)
             if (num_opt("--opt-nodes", v, 0, 10000, &x))
                 return FM_BADINPUT;
             cfg->opt_nodes = (int)x;
+        } else if (cli_opt(argc, argv, &i, "--opt-time", &v)) {
+            if (num_opt("--opt-time", v, 0, 1, &x))
+                return FM_BADINPUT;
+            cfg->opt_time = (int)x;
         } else if (cli_opt(argc, argv, &i, "--opt-vel", &v)) {
             if (num_opt("--opt-vel", v, 0, 1, &x))
                 return FM_BADINPUT;

@@ -581,6 +581,7 @@ static void write_summary(FILE *f, const fm_comp_outputs *o,
     fm_json_int(&js, "max_iter", c->max_iter);
     fm_json_int(&js, "opt_nodes", c->opt_nodes);
     fm_json_bool(&js, "opt_vel", c->opt_vel);
+    fm_json_bool(&js, "opt_time", c->opt_time);
     fm_json_num(&js, "rejoin", c->rejoin);
     fm_json_num(&js, "edge_weight", c->edge_weight);
     fm_json_num(&js, "bound_pos", c->bound_pos);

@@ -40,6 +40,7 @@ void fm_comp_cfg_defaults(fm_comp_cfg *c)
     c->rejoin = 1e-5;
     c->opt_nodes = 8;
     c->opt_vel = 1;
+    c->fd_time = 1e-5;
     c->edge_weight = 1;
 }
 
@@ -60,6 +61,8 @@ int fm_comp_cfg_check(const fm_comp_cfg *c, fm_error *err)
         bad = "finite-difference steps must be > 0 and inside the bounds";
     else if (!(c->edge_weight > 0 && c->edge_weight < 1e6))
         bad = "edge weight must be in (0, 1e6)";
+    else if (!(c->fd_time > 0 && c->fd_time < 1))
+        bad = "the time step of the finite differences must be in (0, 1) s";
     else if (!(c->rejoin >= 0 && c->rejoin < 1))
         bad = "rejoin must be in [0, 1)";
     else if (!(c->margin >= 0) || !(c->min_spacing >= 0) || c->threads < 0)
@@ -883,7 +886,7 @@ static int stage_insert(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
 /* the design variables: position and velocity components of the nodes
  * that bound a section in matter */
 typedef struct var {
-    int node, comp; /* comp 0-2: p[comp]; 3-5: v[comp - 3] */
+    int node, comp; /* comp 0-2: p[comp]; 3-5: v[comp - 3]; 6: t */
     double lo, hi, h;
 } var;
 
@@ -915,8 +918,10 @@ static int apply(const opt *o, const double *x, fm_traj *out, fm_error *err)
         int k = o->v[j].comp;
         if (k < 3)
             nd.p[k] = x[j];
-        else
+        else if (k < 6)
             nd.v[k - 3] = x[j];
+        else
+            nd.t = x[j];
         if (fm_traj_set_node(out, o->v[j].node, &nd, err) != FM_OK)
             return FM_FAIL;
     }
@@ -928,8 +933,8 @@ static int make_vars(opt *o, const rec *rc, fm_error *err)
     comp *c = o->c;
     int ax[3], na = task_axes(c, ax);
     const fm_traj *tr = o->base;
-    o->v = calloc(6 * tr->n + 1, sizeof *o->v);
-    o->x = calloc(6 * tr->n + 1, sizeof *o->x);
+    o->v = calloc(7 * tr->n + 1, sizeof *o->v);
+    o->x = calloc(7 * tr->n + 1, sizeof *o->x);
     if (!o->v || !o->x) {
         fm_error_set(err, FM_FAIL, "out of memory");
         return FM_FAIL;
@@ -976,6 +981,18 @@ static int make_vars(opt *o, const rec *rc, fm_error *err)
                 v->h = pv ? c->cfg->fd_vel : c->cfg->fd_pos;
                 o->x[o->nv++] = x0;
             }
+        // its time code: within a quarter of the gaps to its neighbours
+        // (the path's first and last nodes keep theirs)
+        if (c->cfg->opt_time && i > 0 && i + 1 < tr->n) {
+            var *v = &o->v[o->nv];
+            double t = tr->node[i].t;
+            v->node = i;
+            v->comp = 6;
+            v->lo = t - 0.25 * (t - tr->node[i - 1].t);
+            v->hi = t + 0.25 * (tr->node[i + 1].t - t);
+            v->h = fmin(c->cfg->fd_time, 0.1 * (v->hi - t));
+            o->x[o->nv++] = t;
+        }
     }
     free(score);
     return FM_OK;

@@ -52,6 +52,9 @@ typedef struct fm_comp_cfg {
                               error in their sections (0: every node that
                               bounds a section in matter)                 */
     int opt_vel;           /* 1: their velocities too; 0: positions only  */
+    int opt_time;          /* 1: their time codes too (within a quarter of
+                              the gaps to their neighbours)               */
+    double fd_time;        /* finite-difference step of a time code, s    */
     double bound_pos;      /* eq. 9 bounds: +- around the start, m        */
     double bound_vel;      /* m/s                                         */
     double fd_pos, fd_vel; /* finite-difference steps, m and m/s          */

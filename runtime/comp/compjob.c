@@ -14,7 +14,7 @@ static const char *const keys[] = {
     "stages",    "method",     "threshold",   "max_insert", "min_spacing",
     "max_mirror", "max_reposition", "stall",  "max_iter",   "opt_nodes",
     "edge_weight", "rejoin",   "bound_pos",   "bound_vel",  "margin",
-    "opt_vel",   NULL};
+    "opt_vel",   "opt_time",   NULL};
 
 // an integer setting in [lo, hi]
 static int int_key(fm_ydoc *d, yaml_node_t *n, const char *key, long lo,
@@ -105,7 +105,9 @@ int fm_comp_cfg_from_job(fm_comp_cfg *c, const char *file, fm_error *err)
                        err) ||
                num_key(&d, n, "margin", 0, 1e4, 1e-3, &c->margin, err) ||
                ((v = fm_ymap_get(&d, n, "opt_vel")) &&
-                fm_ybool(&d, v, &c->opt_vel, err))) {
+                fm_ybool(&d, v, &c->opt_vel, err)) ||
+               ((v = fm_ymap_get(&d, n, "opt_time")) &&
+                fm_ybool(&d, v, &c->opt_time, err))) {
         rc = FM_BADINPUT;
     } else if (fm_ymap_get(&d, n, "method")) {
         c->method = method ? FM_COMP_GAUSS_NEWTON : FM_COMP_LBFGS;
