@@ -16,7 +16,9 @@
  * come of (a negative mass or principal moment, a DOF that moves nothing),
  * floating and planar joints (flexmill models fixed-base machines) and
  * xacro (expand it first).  The root link's inertial is never looked at:
- * the root is the fixed base.
+ * the root is the fixed base; nor, past a note, is a non-physical one on
+ * a link welded to the base (it cannot reach M either).  Inertia entries
+ * all below mass x (1 um)^2 are a tool's rounding noise: a point mass.
  */
 #include <errno.h>
 #include <libxml/parser.h>
@@ -995,17 +997,54 @@ static int check_moving(uread *u, int root)
 
 //---- inertias ----
 
+// 1 if some joint between the root and link li moves
+static int link_moves(const uread *u, int li)
+{
+    for (int l = li; u->link[l].parent_joint >= 0;) {
+        const ujoint *j = &u->joint[u->link[l].parent_joint];
+        if (j->type != FM_JOINT_FIXED && !j->frozen)
+            return 1;
+        l = j->parent;
+    }
+    return 0;
+}
+
+// an inertial that no mass distribution has: refused, unless the link
+// is welded to the base (no joint between it and the root moves), where
+// it cannot reach M, as the root's own: then it is not imported, noted
+static int bad_inertial(uread *u, ulink *l, xmlNode *n, const char *what)
+{
+    if (link_moves(u, (int)(l - u->link)))
+        return uerr(u, n, "link '%.80s': %s", l->raw, what);
+    unote(u, n, "note: link '%.80s' is welded to the base: %s; its "
+          "inertial is not imported (it cannot reach M)", l->raw, what);
+    add_comment(l->comment, sizeof l->comment, "URDF inertial not "
+                "imported: welded to the base, %s", what);
+    l->mass = 0;
+    l->has_inertia = 0;
+    return 0;
+}
+
+// entries all below m (1 um)^2: no link of that mass is that small, so
+// this is a tool's rounding noise for zero (iCub's reduced model writes
+// 4e-18 and -5e-20): a point mass, noted
+#define UPOINT_L2 1e-12
+
 // the inertial of every link but the root, by the chosen policy
 static int check_inertias(uread *u, int root)
 {
     enum fm_urdf_inertia pol = u->o ? u->o->inertia : FM_URDF_KEEP;
     for (int i = 0; i < u->nlink; i++) {
         ulink *l = &u->link[i];
+        char what[240];
         if (i == root)
             continue; // the fixed base: never looked at
-        if (l->mass < 0)
-            return uerr(u, l->mass_node, "link '%.80s': negative mass %g",
-                        l->raw, l->mass);
+        if (l->mass < 0) {
+            snprintf(what, sizeof what, "negative mass %g", l->mass);
+            if (bad_inertial(u, l, l->mass_node, what))
+                return -1;
+            continue;
+        }
         if (l->mass == 0) {
             if (l->has_inertia)
                 add_comment(l->comment, sizeof l->comment, "URDF mass 0: "
@@ -1016,19 +1055,37 @@ static int check_inertias(uread *u, int root)
         if (!l->has_inertia)
             continue; // a point mass
         const char *why;
-        if (pol == FM_URDF_STRICT && fm_inertia_check_pd(l->Ifile, &why))
-            return uerr(u, l->inertia_node, "link '%.80s': %s (--strict)",
-                        l->raw, why);
+        if (pol == FM_URDF_STRICT && fm_inertia_check_pd(l->Ifile, &why)) {
+            snprintf(what, sizeof what, "%s (--strict)", why);
+            if (bad_inertial(u, l, l->inertia_node, what))
+                return -1;
+            continue;
+        }
+        double big = 0;
+        for (int a = 0; a < 6; a++)
+            big = fmax(big, fabs(l->Ifile[a]));
+        if (big < UPOINT_L2 * l->mass) {
+            unote(u, l->inertia_node, "note: link '%.80s': inertia entries "
+                  "below mass x (1 um)^2 (largest %.3g): a point mass",
+                  l->raw, big);
+            add_comment(l->comment, sizeof l->comment, "URDF inertia "
+                        "below mass x (1 um)^2 (largest %.3g): a point "
+                        "mass", big);
+            l->has_inertia = 0;
+            continue;
+        }
         double e[3];
         int cls = fm_inertia_class(l->Ifile, l->Itol, e);
-        if (cls == FM_INERTIA_NEGATIVE || cls == FM_INERTIA_BAD)
-            return uerr(u, l->inertia_node, "link '%.80s': the inertia has "
-                        "a negative principal moment (principal moments "
-                        "%.6g, %.6g, %.6g), beyond the rounding of the "
-                        "file's digits: no mass distribution has it",
-                        l->raw, e[0], e[1], e[2]);
+        if (cls == FM_INERTIA_NEGATIVE || cls == FM_INERTIA_BAD) {
+            snprintf(what, sizeof what, "the inertia has a negative "
+                     "principal moment (principal moments %.6g, %.6g, "
+                     "%.6g), beyond the rounding of the file's digits: no "
+                     "mass distribution has it", e[0], e[1], e[2]);
+            if (bad_inertial(u, l, l->inertia_node, what))
+                return -1;
+            continue;
+        }
         if (cls == FM_INERTIA_TRIANGLE || cls == FM_INERTIA_ROUNDED) {
-            char what[200];
             if (cls == FM_INERTIA_TRIANGLE)
                 snprintf(what, sizeof what, "principal moments %.6g, %.6g, "
                          "%.6g violate the triangle inequality (I1 + I2 >= "
@@ -1340,18 +1397,6 @@ static int check_tree(uread *u, int *root)
         if (l != *root)
             return uerr(u, u->link[i].node, "link '%.80s' is on a loop of "
                         "joints", u->link[i].raw);
-    }
-    return 0;
-}
-
-// 1 if some joint between the root and link li moves
-static int link_moves(const uread *u, int li)
-{
-    for (int l = li; u->link[l].parent_joint >= 0;) {
-        const ujoint *j = &u->joint[u->link[l].parent_joint];
-        if (j->type != FM_JOINT_FIXED && !j->frozen)
-            return 1;
-        l = j->parent;
     }
     return 0;
 }

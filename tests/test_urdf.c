@@ -2,7 +2,8 @@
  * the overlay, the benchmark chain, atomic output and every error class
  * with its line; what real files need (tests/data/models/urdf/, one file
  * per case): renamed and colliding names, a robot without a name,
- * inertias kept, corrected or refused, mimic joints against a closed form
+ * inertias kept, corrected or refused, inertials welded to the base and
+ * rounding noise for zero, mimic joints against a closed form
  * and against the same robot frozen, --freeze, limits and joint dynamics
  * through the model, the generated header and fm_model. */
 #include "fmtest.h"
@@ -542,6 +543,71 @@ static void test_inertia_policies(void **state)
     assert_int_equal(import_with(f, "bad_inertia.urdf", &o, NULL, &err), 0);
 }
 
+// an inertial no mass distribution has, on a link welded to the base
+// (TIAGo's antennas), is not imported, noted; on a link that moves it is
+// refused, and once the joint above it is frozen it is welded too
+static void test_welded_inertial(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    notes n;
+    fm_topo t;
+    fm_error err = {0};
+    assert_int_equal(import_with(f, "welded.urdf", &o, &n, &err), FM_BADINPUT);
+    assert_has(err.msg, "welded.urdf:16:1: link 'camera': negative mass -0.2");
+    assert_has(n.text, "welded.urdf:9:1: note: link 'antenna' is welded to "
+                       "the base: the inertia has a negative principal moment "
+                       "(principal moments -0.01, 0.01, 0.03), beyond the "
+                       "rounding of the file's digits: no mass distribution "
+                       "has it; its inertial is not imported (it cannot "
+                       "reach M)");
+    fm_urdf_freeze pan = {"pan", 0};
+    o.freeze = &pan;
+    o.nfreeze = 1;
+    import_opts_ok(f, "welded.urdf", &o, &n, &t);
+    assert_int_equal(fm_topo_ndof(&t), 1);
+    const fm_body *ant = &t.body[body_index(&t, "antenna")];
+    const fm_body *cam = &t.body[body_index(&t, "camera")];
+    assert_true(ant->mass == 0 && cam->mass == 0);
+    for (int a = 0; a < 6; a++)
+        assert_true(ant->inertia[a] == 0 && cam->inertia[a] == 0);
+    assert_true(t.body[body_index(&t, "arm")].mass == 1);
+    assert_has(n.text, "welded.urdf:16:1: note: link 'camera' is welded to "
+                       "the base: negative mass -0.2; its inertial is not "
+                       "imported (it cannot reach M)");
+    assert_true(yaml_has(f, "# URDF inertial not imported: welded to the "
+                            "base, negative mass -0.2"));
+    fm_topo_free(&t);
+}
+
+// inertia entries all below mass x (1 um)^2 are rounding noise for zero
+// (iCub's reduced model): a point mass, noted; --strict still refuses them
+static void test_noise_inertia(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    notes n;
+    fm_topo t;
+    import_opts_ok(f, "noise_inertia.urdf", &o, &n, &t);
+    const fm_body *hip = &t.body[0];
+    assert_true(hip->mass == 0.5 && hip->com[2] == -0.1);
+    for (int a = 0; a < 6; a++)
+        assert_true(hip->inertia[a] == 0);
+    assert_has(n.text, "noise_inertia.urdf:8:1: note: link 'hip': inertia "
+                       "entries below mass x (1 um)^2 (largest 5.42e-20): a "
+                       "point mass");
+    assert_true(yaml_has(f, "# URDF inertia below mass x (1 um)^2 (largest "
+                            "5.42e-20): a point mass"));
+    fm_topo_free(&t);
+
+    o.inertia = FM_URDF_STRICT;
+    fm_error err = {0};
+    assert_int_equal(import_with(f, "noise_inertia.urdf", &o, NULL, &err),
+                     FM_BADINPUT);
+    assert_has(err.msg, "noise_inertia.urdf:8:1: link 'hip': inertia is not "
+                        "positive definite (--strict)");
+}
+
 // M, F_gravity, h, J and Jdot*qd of a model at (q, qd), by the generator's
 // expressions
 typedef struct eval {
@@ -864,6 +930,9 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_no_name, setup, teardown),
         cmocka_unit_test_setup_teardown(test_inertia_policies, setup,
                                         teardown),
+        cmocka_unit_test_setup_teardown(test_welded_inertial, setup,
+                                        teardown),
+        cmocka_unit_test_setup_teardown(test_noise_inertia, setup, teardown),
         cmocka_unit_test_setup_teardown(test_mimic_gear, setup, teardown),
         cmocka_unit_test_setup_teardown(test_mimic_vs_frozen, setup,
                                         teardown),
