@@ -197,17 +197,26 @@ static void check_job(const char *path, double y_end, double step, long R,
     job_free(&j);
 }
 
+// scripts/valgrind.sh sets FM_VALGRIND: coarser steps there, the same
+// checks (a third of the steps)
+static double step_deg(double deg)
+{
+    return getenv("FM_VALGRIND") ? 3 * deg : deg;
+}
+
 static void test_toolmass(void **state)
 {
     (void)state;
-    check_job("tests/data/jobs/comp_toolmass_short.yaml", 0, 0, 500, 4000);
+    check_job("tests/data/jobs/comp_toolmass_short.yaml", 0, step_deg(4),
+              500, getenv("FM_VALGRIND") ? 1000 : 4000);
 }
 
 static void test_planar(void **state)
 {
     (void)state;
     // computed torque: the controller and the IK are in the checkpoint
-    check_job("jobs/planar2r-face.yaml", 10e-3, 4, 500, 3000);
+    check_job("jobs/planar2r-face.yaml", 10e-3, step_deg(4), 500,
+              getenv("FM_VALGRIND") ? 1000 : 3000);
 }
 
 // a checkpoint away from a restart is refused, with a message
