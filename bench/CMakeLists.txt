@@ -16,3 +16,9 @@ foreach(src ${FM_BENCHES})
     target_link_libraries(${name} PRIVATE fmstages)
   endif()
 endforeach()
+# bench_integrators compares IDA with CVODE and ARKODE (docs/integrators.md):
+# the only program that links the two ODE solvers (never cvodes: it defines
+# CVODE's symbols too)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS ida cvode arkode)
+target_link_libraries(bench_integrators PRIVATE SUNDIALS::ida SUNDIALS::cvode
+                      SUNDIALS::arkode ${LAPACK_LIBRARIES} m)
