@@ -255,6 +255,46 @@ static int simulate(const comp *c, const fm_traj *tr, rec *rc,
     return simulate_keep(c, tr, rc, ev, surface, NULL, 0, NULL, err);
 }
 
+//---- parallel loops ----
+
+typedef struct pool {
+    void (*fn)(void *ctx, int i);
+    void *ctx;
+    int n, next;
+    pthread_mutex_t lock;
+} pool;
+
+static void *pool_worker(void *arg)
+{
+    pool *p = arg;
+    for (;;) {
+        pthread_mutex_lock(&p->lock);
+        int i = p->next++;
+        pthread_mutex_unlock(&p->lock);
+        if (i >= p->n)
+            return NULL;
+        p->fn(p->ctx, i);
+    }
+}
+
+// fn(ctx, i) for every i in [0, n), on up to c->threads threads (this one
+// among them); each i writes only its own results, so the outcome does
+// not depend on the thread count
+static void par_for(const comp *c, int n, void (*fn)(void *, int), void *ctx)
+{
+    pool p = {fn, ctx, n, 0, PTHREAD_MUTEX_INITIALIZER};
+    int nt = c->threads < n ? c->threads : n;
+    pthread_t th[64];
+    int started = 0;
+    for (; started < nt - 1 && started < 64; started++)
+        if (pthread_create(&th[started], NULL, pool_worker, &p))
+            break;
+    pool_worker(&p);
+    for (int i = 0; i < started; i++)
+        pthread_join(th[i], NULL);
+    pthread_mutex_destroy(&p.lock);
+}
+
 //---- windowed runs from checkpoints ----
 
 /* A perturbed run for a finite difference, resumed from a checkpoint of
@@ -314,49 +354,33 @@ typedef struct wjob {
 typedef struct wbatch {
     const comp *c;
     wjob *job;
-    int n, next;
-    pthread_mutex_t lock;
 } wbatch;
 
-static void *wbatch_worker(void *arg)
+// one windowed run (par_for)
+static void window_one(void *ctx, int i)
 {
-    wbatch *b = arg;
-    for (;;) {
-        pthread_mutex_lock(&b->lock);
-        int i = b->next++;
-        pthread_mutex_unlock(&b->lock);
-        if (i >= b->n)
-            return NULL;
-        wjob *j = &b->job[i];
-        fm_simrun r;
-        if (fm_simrun_init_like(&r, b->c->proto, j->tr, &j->err) != FM_OK)
-            continue;
-        r.stop = &j->w.stop;
-        r.restart_every = FM_COMP_RESTART;
-        if (j->ck)
-            fm_simrun_resume(&r, j->ck, win_record, &j->w, &j->err);
-        else
-            fm_simrun_run(&r, win_record, &j->w, NULL, &j->err);
-        if (j->w.stop < 0 && j->err.code == FM_OK)
-            fm_error_set(&j->err, FM_FAIL, "out of memory (window)");
-        fm_simrun_free(&r);
-    }
+    const wbatch *b = ctx;
+    const comp *c = b->c;
+    wjob *j = &b->job[i];
+    fm_simrun r;
+    if (fm_simrun_init_like(&r, c->proto, j->tr, &j->err) != FM_OK)
+        return;
+    r.stop = &j->w.stop;
+    r.restart_every = FM_COMP_RESTART;
+    if (j->ck)
+        fm_simrun_resume(&r, j->ck, win_record, &j->w, &j->err);
+    else
+        fm_simrun_run(&r, win_record, &j->w, NULL, &j->err);
+    if (j->w.stop < 0 && j->err.code == FM_OK)
+        fm_error_set(&j->err, FM_FAIL, "out of memory (window)");
+    fm_simrun_free(&r);
 }
 
 // the windowed runs of n jobs on the worker threads; the first error wins
 static int run_windows(comp *c, wjob *job, int n, fm_error *err)
 {
-    wbatch b = {c, job, n, 0, PTHREAD_MUTEX_INITIALIZER};
-    int nt = c->threads < n ? c->threads : n;
-    pthread_t th[64];
-    int started = 0;
-    for (; started < nt - 1 && started < 64; started++)
-        if (pthread_create(&th[started], NULL, wbatch_worker, &b))
-            break;
-    wbatch_worker(&b);
-    for (int i = 0; i < started; i++)
-        pthread_join(th[i], NULL);
-    pthread_mutex_destroy(&b.lock);
+    wbatch b = {c, job};
+    par_for(c, n, window_one, &b);
     c->res->sims += n;
     for (int i = 0; i < n; i++)
         if (job[i].err.code != FM_OK) {
@@ -374,23 +398,15 @@ typedef struct batch {
     rec *rc;           /* n, or NULL */
     fm_comp_eval *ev;  /* n */
     fm_error *err;     /* n */
-    int n, next;
     int surface;       /* also the dexel surface error */
-    pthread_mutex_t lock;
 } batch;
 
-static void *batch_worker(void *arg)
+// one simulation of a batch (par_for)
+static void batch_one(void *ctx, int i)
 {
-    batch *b = arg;
-    for (;;) {
-        pthread_mutex_lock(&b->lock);
-        int i = b->next++;
-        pthread_mutex_unlock(&b->lock);
-        if (i >= b->n)
-            return NULL;
-        simulate(b->c, &b->tr[i], b->rc ? &b->rc[i] : NULL, &b->ev[i],
-                 b->surface, &b->err[i]);
-    }
+    batch *b = ctx;
+    simulate(b->c, &b->tr[i], b->rc ? &b->rc[i] : NULL, &b->ev[i],
+             b->surface, &b->err[i]);
 }
 
 // one point of the cost history (lost, not fatal, without memory)
@@ -416,17 +432,8 @@ static int run_batch_s(comp *c, const fm_traj *tr, rec *rc,
         fm_error_set(err, FM_FAIL, "out of memory");
         return FM_FAIL;
     }
-    batch b = {c, tr, rc, ev, errs, n, 0, surface,
-               PTHREAD_MUTEX_INITIALIZER};
-    int nt = c->threads < n ? c->threads : n;
-    pthread_t th[64];
-    int started = 0;
-    for (; started < nt - 1 && started < 64; started++)
-        if (pthread_create(&th[started], NULL, batch_worker, &b))
-            break;
-    batch_worker(&b);
-    for (int i = 0; i < started; i++)
-        pthread_join(th[i], NULL);
+    batch b = {c, tr, rc, ev, errs, surface};
+    par_for(c, n, batch_one, &b);
     int code = FM_OK;
     for (int i = 0; i < n && code == FM_OK; i++)
         if (errs[i].code != FM_OK) {
@@ -434,7 +441,6 @@ static int run_batch_s(comp *c, const fm_traj *tr, rec *rc,
             code = errs[i].code;
         }
     free(errs);
-    pthread_mutex_destroy(&b.lock);
     c->res->sims += n;
     for (int i = 0; i < n && code == FM_OK; i++)
         hist_add(c, ev[i].cost);
