@@ -566,6 +566,70 @@ static void test_time_gradient(void **state)
     free(x0), free(g), free(x);
 }
 
+// the workpiece cost (--cost workpiece): at given nodes it is eq. 11's
+// dexel deviations squared, as fm_stock_compare of the same run gives
+// them; its forward differences (perturbed runs resumed from checkpoints,
+// run to the end, their workpieces compared) are what they claim
+static void test_workpiece_cost(void **state)
+{
+    (void)state;
+    assert_true(fx.ok);
+    if (vg) {
+        print_message("FM_VALGRIND: workpiece cost not checked\n");
+        return;
+    }
+    fm_error err = {0};
+    fm_comp_cfg cfg = fx.cfg;
+    cfg.cost = FM_COST_WORKPIECE;
+    cfg.method = FM_COMP_LBFGS;
+    cfg.vel_weight = 0;
+    cfg.opt_nodes = 1;
+    const fm_traj *base = &fx.res.repositioned;
+    int nv = 0, cap = 7 * base->n;
+    double *x0 = calloc(cap, sizeof *x0), *g = calloc(cap, sizeof *g), f0;
+    assert_non_null(x0);
+    assert_non_null(g);
+    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, &cfg, base, &nv,
+                                  x0, NULL, 0, NULL, NULL, &err), FM_OK);
+    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, &cfg, base, &nv,
+                                  NULL, x0, 1, &f0, g, &err), FM_OK);
+    // the same run by hand: its workpiece against the ideal one
+    fm_simrun r;
+    assert_int_equal(fm_simrun_init(&r, &fx.sj, fx.m, base, &err), FM_OK);
+    memcpy(r.param, fx.param, fx.m->nparam * sizeof *r.param);
+    assert_int_equal(fm_simrun_run(&r, NULL, NULL, NULL, &err), FM_OK);
+    fm_stock_diff d;
+    assert_int_equal(fm_stock_compare(r.stock, r.ideal, &d, NULL, &err),
+                     FM_OK);
+    fm_simrun_free(&r);
+    double want = d.all.n * d.all.rms * d.all.rms;
+    print_message("workpiece cost at the repositioned nodes: %.9e m^2 "
+                  "(%d dexel points, RMS %.3g um)\n", f0, d.all.n,
+                  d.all.rms * 1e6);
+    assert_close(f0, want, 1e-9, 0);
+    // a position variable's forward difference against central ones
+    int j = 0;
+    double h = cfg.fd_pos, f[2], *x = calloc(2 * nv, sizeof *x);
+    assert_non_null(x);
+    for (int s = 0; s < 2; s++) {
+        memcpy(x + s * nv, x0, nv * sizeof *x);
+        x[s * nv + j] += s ? -h : h;
+    }
+    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, &cfg, base, &nv,
+                                  NULL, x, 2, f, NULL, &err), FM_OK);
+    double gc = (f[0] - f[1]) / (2 * h);
+    double bias = 0.5 * (f[0] - 2 * f0 + f[1]) / h;
+    print_message("  d/dx of node %d: forward %+.6e, central %+.6e, h/2 f'' "
+                  "%+.2e m^2/m\n", 0, g[j], gc, bias);
+    assert_true(fabs(gc) > 0);
+    assert_close(g[j] - bias, gc, 1e-6, 0);
+    // Gauss-Newton has no residuals for it: refused with a message
+    cfg.method = FM_COMP_GAUSS_NEWTON;
+    assert_int_equal(fm_comp_cfg_check(&cfg, &err), FM_BADINPUT);
+    assert_non_null(strstr(err.msg, "use the lbfgs method"));
+    free(x0), free(g), free(x);
+}
+
 static void test_gcode(void **state)
 {
     (void)state;
@@ -675,6 +739,7 @@ int main(void)
         cmocka_unit_test(test_nodes_roundtrip),
         cmocka_unit_test(test_gradient),
         cmocka_unit_test(test_time_gradient),
+        cmocka_unit_test(test_workpiece_cost),
         cmocka_unit_test(test_gcode),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

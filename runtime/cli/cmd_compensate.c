@@ -54,6 +54,13 @@ static void help(void)
            "                         (default: all)\n"
            "  --method M             gauss-newton (default) or lbfgs (the "
            "paper's)\n"
+           "  --cost C               tcp (eq. 8, default) or workpiece (eq. "
+           "11's dexel\n"
+           "                         deviations, squared, plus --vel-weight "
+           "x the TCP\n"
+           "                         velocity error; with --method lbfgs)\n"
+           "  --vel-weight S2        the workpiece cost's velocity weight, "
+           "s^2 (0)\n"
            "  --threshold UM         insertion target, max error in matter, "
            "um (10)\n"
            "  --max-insert N         nodes insertion may add (32)\n"
@@ -198,6 +205,18 @@ static int parse(int argc, char **argv, opts *o, fm_comp_cfg *cfg)
             else
                 return cli_usage_error("compensate", "--method: lbfgs or "
                                        "gauss-newton, not '%s'", v);
+        } else if (cli_opt(argc, argv, &i, "--cost", &v)) {
+            if (!strcmp(v, "tcp"))
+                cfg->cost = FM_COST_TCP;
+            else if (!strcmp(v, "workpiece"))
+                cfg->cost = FM_COST_WORKPIECE;
+            else
+                return cli_usage_error("compensate", "--cost: tcp or "
+                                       "workpiece, not '%s'", v);
+        } else if (cli_opt(argc, argv, &i, "--vel-weight", &v)) {
+            if (num_opt("--vel-weight", v, -1e9, 1e9, &x))
+                return FM_BADINPUT;
+            cfg->vel_weight = x;
         } else if (cli_opt(argc, argv, &i, "--threshold", &v)) {
             if (num_opt("--threshold", v, -1e9, 1e9, &x))
                 return FM_BADINPUT;

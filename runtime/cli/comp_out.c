@@ -572,6 +572,8 @@ static void write_summary(FILE *f, const fm_comp_outputs *o,
     fm_json_bool(&js, "optimise", c->optimize);
     fm_json_str(&js, "method", c->method == FM_COMP_LBFGS ? "lbfgs"
                                                           : "gauss-newton");
+    fm_json_str(&js, "cost", c->cost == FM_COST_TCP ? "tcp" : "workpiece");
+    fm_json_num(&js, "vel_weight", c->vel_weight);
     fm_json_int(&js, "max_reposition", c->max_reposition);
     fm_json_num(&js, "stall", c->stall);
     fm_json_num(&js, "threshold", c->threshold);

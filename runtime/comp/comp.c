@@ -61,6 +61,12 @@ int fm_comp_cfg_check(const fm_comp_cfg *c, fm_error *err)
         bad = "finite-difference steps must be > 0 and inside the bounds";
     else if (!(c->edge_weight > 0 && c->edge_weight < 1e6))
         bad = "edge weight must be in (0, 1e6)";
+    else if (c->cost == FM_COST_WORKPIECE &&
+             c->method == FM_COMP_GAUSS_NEWTON && c->optimize)
+        bad = "the workpiece cost has no residuals for Gauss-Newton: use "
+              "the lbfgs method with it";
+    else if (!(c->vel_weight >= 0 && c->vel_weight < 1e6))
+        bad = "vel_weight must be in [0, 1e6) s^2";
     else if (!(c->fd_time > 0 && c->fd_time < 1))
         bad = "the time step of the finite differences must be in (0, 1) s";
     else if (!(c->rejoin >= 0 && c->rejoin < 1))
@@ -189,17 +195,45 @@ static void find_edges(comp *c, const rec *rc)
     c->dt_edge = margin / feed;
 }
 
-// the cost of eq. 8 over a record
+// a step's share of the cost: eq. 8's gamma |e|^2, or the workpiece
+// cost's velocity penalty, vel_weight gamma |v_TCP - v_t|^2, the error's
+// rate from the step before (dev is 3 per step, k > 0 for the rate)
+static double step_cost(const comp *c, const rec *r, long k,
+                        const double *dev, const double *dev_prev)
+{
+    if (!r->in[k])
+        return 0;
+    double g = gamma_at(c, r, k), s = 0;
+    if (c->cfg->cost == FM_COST_TCP) {
+        for (int a = 0; a < 3; a++)
+            s += dev[a] * dev[a];
+        return g * s;
+    }
+    if (k == 0)
+        return 0;
+    double dt = r->t[k] - r->t[k - 1];
+    for (int a = 0; a < 3; a++) {
+        double v = (dev[a] - dev_prev[a]) / dt;
+        s += v * v;
+    }
+    return c->cfg->vel_weight * g * s;
+}
+
+// the cost over a record (the workpiece cost: its velocity part)
 static double rec_cost(const comp *c, const rec *r)
 {
     double cost = 0;
     for (long k = 0; k < r->n; k++)
-        if (r->in[k]) {
-            const double *d = r->dev + 3 * k;
-            cost += gamma_at(c, r, k) * (d[0] * d[0] + d[1] * d[1] +
-                                         d[2] * d[2]);
-        }
+        cost += step_cost(c, r, k, r->dev + 3 * k,
+                          k > 0 ? r->dev + 3 * (k - 1) : NULL);
     return cost;
+}
+
+// eq. 11's dexel deviations, sum of squares (the boundary points of the
+// rays whose interval counts agree: diff.all)
+static double dexel_cost(const fm_stock_diff *d)
+{
+    return d->all.n * d->all.rms * d->all.rms;
 }
 
 // simulate nodes tr: the cost and statistics into ev, the error of every
@@ -232,11 +266,15 @@ static int simulate_keep(const comp *c, const fm_traj *tr, rec *rc,
         ev->cost = rec_cost(c, out);
         ev->dev_n = r.dev_n;
         ev->dev_3d = r.dev_3d;
-        if (surface) {
+        if (surface || c->cfg->cost == FM_COST_WORKPIECE) {
             fm_stock_diff diff;
             code = fm_stock_compare(r.stock, r.ideal, &diff, NULL, err);
             ev->surf_rms = diff.all.rms;
             ev->surf_max = diff.all.max_abs;
+            if (c->cfg->cost == FM_COST_WORKPIECE) {
+                ev->cost_wp = dexel_cost(&diff);
+                ev->cost += ev->cost_wp;
+            }
         }
     }
     r.ckpt_at = NULL;
@@ -348,6 +386,7 @@ typedef struct wjob {
     const fm_traj *tr;
     const fm_sim *ck;   /* NULL: from the start */
     win w;
+    double wp;          /* the workpiece cost's dexel part (its cost)   */
     fm_error err;
 } wjob;
 
@@ -373,6 +412,12 @@ static void window_one(void *ctx, int i)
         fm_simrun_run(&r, win_record, &j->w, NULL, &j->err);
     if (j->w.stop < 0 && j->err.code == FM_OK)
         fm_error_set(&j->err, FM_FAIL, "out of memory (window)");
+    if (c->cfg->cost == FM_COST_WORKPIECE && j->err.code == FM_OK) {
+        fm_stock_diff diff; // the run went to the end: its workpiece
+        if (fm_stock_compare(r.stock, r.ideal, &diff, NULL, &j->err) ==
+            FM_OK)
+            j->wp = dexel_cost(&diff);
+    }
     fm_simrun_free(&r);
 }
 
@@ -476,6 +521,7 @@ static void progress_round(const comp *c, const char *stage, int done,
 {
     char line[256];
     double now = fm_now(), in_stage = now - c->t_stage;
+    total = total > done ? total : done; // L-BFGS may exceed its budget
     int n = snprintf(line, sizeof line, "%s %d/%d: cost %.4g mm^2, %ld "
                      "simulations, %.1f s", stage, done, total, cost * 1e6,
                      c->res->sims, now - c->t_start);
@@ -1131,7 +1177,9 @@ static int cost_and_grad(opt *o, const double *x, double *f, double *g,
         job[j].w.base = &rc0;
         job[j].w.k0 = kc[j];
         job[j].w.kmin = step_at(&rc0, tb) + 1;
-        job[j].w.rejoin = c->cfg->rejoin;
+        // the workpiece is known only at the end: no early stop then
+        job[j].w.rejoin = c->cfg->cost == FM_COST_WORKPIECE ? 0
+                                                            : c->cfg->rejoin;
         for (int q = 0; q < nck && kc[j] > 0; q++)
             if (ck[q] == kc[j])
                 job[j].ck = base.ckpt[q];
@@ -1143,15 +1191,15 @@ static int cost_and_grad(opt *o, const double *x, double *f, double *g,
         o->evals++;
         for (int j = 0; j < nv; j++) {
             const win *w = &job[j].w;
-            double fj = ev0.cost;
+            // the base's cost with the window's steps (and, for the
+            // workpiece cost, the workpiece) replaced by the perturbed run's
+            double fj = ev0.cost - ev0.cost_wp + job[j].wp;
             for (long m = 0; m < w->n; m++) {
                 long k = w->k0 + 1 + m;
-                if (!rc0.in[k])
-                    continue;
                 const double *d = w->dev + 3 * m, *d0 = rc0.dev + 3 * k;
-                fj += gamma_at(c, &rc0, k) *
-                      (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] -
-                       (d0[0] * d0[0] + d0[1] * d0[1] + d0[2] * d0[2]));
+                const double *p0 = k > 0 ? rc0.dev + 3 * (k - 1) : NULL;
+                fj += step_cost(c, &rc0, k, d, m > 0 ? d - 3 : p0) -
+                      step_cost(c, &rc0, k, d0, p0);
             }
             g[j] = (fj - ev0.cost) / o->v[j].h;
             hist_add(c, fj);
@@ -1372,7 +1420,7 @@ int fm_comp_cost(const fm_simjob *sj, const fm_model *m, const double *param,
     code = sim1(&c, nodes, &rc, &ev, err);
     if (code == FM_OK) {
         find_edges(&c, &rc);
-        ev.cost = rec_cost(&c, &rc);
+        ev.cost = rec_cost(&c, &rc) + ev.cost_wp;
     }
     if (code == FM_OK)
         code = make_vars(&o, &rc, err);
@@ -1463,7 +1511,7 @@ int fm_comp_run(const fm_simjob *sj, const fm_model *m, const double *param,
         code = sim1(&c, &cur, &rc, &ev, err);
     if (code == FM_OK) { // gamma needs the edges, known from the run
         find_edges(&c, &rc);
-        ev.cost = rec_cost(&c, &rc);
+        ev.cost = rec_cost(&c, &rc) + ev.cost_wp;
         if (res->nhist > 0)
             res->hist[res->nhist - 1].cost = ev.cost;
     }

@@ -30,6 +30,13 @@ extern "C" {
 
 enum fm_comp_method { FM_COMP_LBFGS, FM_COMP_GAUSS_NEWTON };
 
+/* what the stages minimise: eq. 8 (the TCP error in matter), or the
+ * workpiece cost of the paper's perspectives: eq. 11's dexel deviations
+ * of the simulated workpiece from the ideal one, sum of squares, plus
+ * vel_weight times the sum over the steps in matter of gamma |v_TCP -
+ * v_t|^2 */
+enum fm_comp_cost { FM_COST_TCP, FM_COST_WORKPIECE };
+
 /* Every run of a compensation restarts IDA every FM_COMP_RESTART accepted
  * steps (the runs' default, fm_simrun.restart_every), so that stage 4's
  * perturbed runs can resume from checkpoints of the base run and
@@ -47,6 +54,8 @@ typedef struct fm_comp_cfg {
                               diameter)                                   */
     int max_mirror;        /* mirroring rounds after each insertion round */
     enum fm_comp_method method;
+    enum fm_comp_cost cost;
+    double vel_weight;     /* the workpiece cost's velocity weight, s^2   */
     int max_iter;          /* optimisation iterations (gradients)         */
     int opt_nodes;         /* design nodes: the opt_nodes with the largest
                               error in their sections (0: every node that
@@ -78,7 +87,9 @@ int fm_comp_cfg_check(const fm_comp_cfg *c, fm_error *err);
 
 /* the machining error of one simulation */
 typedef struct fm_comp_eval {
-    double cost;           /* eq. 8, m^2                                  */
+    double cost;           /* eq. 8 (or the workpiece cost), m^2          */
+    double cost_wp;        /* the workpiece cost's dexel part, m^2 (0 for
+                              eq. 8)                                      */
     fm_stat dev_n, dev_3d; /* in matter                                   */
     double surf_rms, surf_max; /* dexel surface error of the workpiece, m */
 } fm_comp_eval;

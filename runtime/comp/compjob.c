@@ -14,7 +14,7 @@ static const char *const keys[] = {
     "stages",    "method",     "threshold",   "max_insert", "min_spacing",
     "max_mirror", "max_reposition", "stall",  "max_iter",   "opt_nodes",
     "edge_weight", "rejoin",   "bound_pos",   "bound_vel",  "margin",
-    "opt_vel",   "opt_time",   NULL};
+    "opt_vel",   "opt_time",   "cost",       "vel_weight", NULL};
 
 // an integer setting in [lo, hi]
 static int int_key(fm_ydoc *d, yaml_node_t *n, const char *key, long lo,
@@ -74,7 +74,8 @@ int fm_comp_cfg_from_job(fm_comp_cfg *c, const char *file, fm_error *err)
     yaml_node_t *root = fm_ydoc_root(&d);
     yaml_node_t *n = fm_ymap_get(&d, root, "compensation"), *v;
     static const char *const methods[] = {"lbfgs", "gauss-newton", NULL};
-    int method;
+    static const char *const costs[] = {"tcp", "workpiece", NULL};
+    int method, cost;
     rc = FM_OK;
     if (!n) {
         // no section: the defaults
@@ -107,10 +108,17 @@ int fm_comp_cfg_from_job(fm_comp_cfg *c, const char *file, fm_error *err)
                ((v = fm_ymap_get(&d, n, "opt_vel")) &&
                 fm_ybool(&d, v, &c->opt_vel, err)) ||
                ((v = fm_ymap_get(&d, n, "opt_time")) &&
-                fm_ybool(&d, v, &c->opt_time, err))) {
+                fm_ybool(&d, v, &c->opt_time, err)) ||
+               ((v = fm_ymap_get(&d, n, "cost")) &&
+                fm_yenum(&d, v, costs, &cost, err)) ||
+               num_key(&d, n, "vel_weight", 0, 1e5, 1, &c->vel_weight,
+                       err)) {
         rc = FM_BADINPUT;
-    } else if (fm_ymap_get(&d, n, "method")) {
-        c->method = method ? FM_COMP_GAUSS_NEWTON : FM_COMP_LBFGS;
+    } else {
+        if (fm_ymap_get(&d, n, "method"))
+            c->method = method ? FM_COMP_GAUSS_NEWTON : FM_COMP_LBFGS;
+        if (fm_ymap_get(&d, n, "cost"))
+            c->cost = cost ? FM_COST_WORKPIECE : FM_COST_TCP;
     }
     fm_ydoc_free(&d);
     return rc;

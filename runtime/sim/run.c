@@ -352,6 +352,12 @@ int fm_simrun_resume(fm_simrun *r, const fm_sim *ck, fm_simrun_fn fn,
         return FM_FAIL;
     fm_sim_set_target(s, target, &r->traj);
     int rc = run_steps(r, s, fn, ctx, NULL, err);
+    // the workpiece the resumed run cut replaces r's untouched copy
+    fm_stock *cut = rc == FM_OK ? fm_stock_copy(fm_sim_stock(s)) : NULL;
+    if (cut) {
+        fm_stock_free(r->stock);
+        r->stock = cut;
+    }
     fm_sim_free(s);
     r->secs = fm_now() - t0;
     return rc;

@@ -121,7 +121,8 @@ int fm_simrun_run(fm_simrun *r, fm_simrun_fn fn, void *ctx,
 /* continue from checkpoint ck (of a run like r, whose nodes agree with
  * r's up to the checkpoint's time) with r's nodes: fn sees the
  * checkpoint's step again, then the later ones, to the end (or r->stop).
- * r's statistics then cover those steps only.  ck is not changed
+ * r's statistics then cover those steps only, and r->stock becomes the
+ * workpiece the run cut.  ck is not changed
  * (several threads may resume from it). */
 int fm_simrun_resume(fm_simrun *r, const fm_sim *ck, fm_simrun_fn fn,
                      void *ctx, fm_error *err);

@@ -223,6 +223,9 @@ expect_fail "comp_bad_key.yaml:49:3: unknown key 'opt_nodez'" \
     "$src/tests/data/jobs/comp_bad_key.yaml"
 expect_fail "comp_bad_value.yaml:49:13: integer '-1' is out of range" \
     "$src/tests/data/jobs/comp_bad_value.yaml"
+expect_fail "--cost: tcp or workpiece, not 'wall'" "$job" --cost wall
+expect_fail "the workpiece cost has no residuals for Gauss-Newton" "$job" \
+    --cost workpiece --method gauss-newton
 expect_fail "threshold must be >= 0" "$job" --threshold -1
 expect_fail "--threshold: 'x' is not a number" "$job" --threshold x
 expect_fail "bounds must be > 0 \(an empty interval" "$job" --bound-pos 0
