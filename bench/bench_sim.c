@@ -62,7 +62,7 @@ static int bench(const char *path)
                                            : "prescribed");
         printf("  %.3f s simulated in %ld steps of %.3g s; model load %.2f "
                "s (cc, cached)\n", sim_t, st->steps,
-               sj.job.step / (sj.job.rpm * 2 * M_PI / 60), t_load);
+               fm_job_dt(&sj.job), t_load);
         printf("  pass: %.2f s wall, %.2f s cpu; %.2f us per step; real-time "
                "factor %.3f (wall), %.3f (cpu)\n", r.secs, cpu,
                1e6 * tot / fmax(1, st->steps), sim_t / r.secs, sim_t / cpu);

@@ -95,7 +95,7 @@ static void run_full(job *j, const fm_traj *nodes, long R, long kc,
     fm_error err = {0};
     if (fm_simrun_init(r, &j->sj, j->m, nodes, &err))
         fail_msg("%s", err.msg);
-    double dt = j->sj.job.step / (j->sj.job.rpm * 2 * M_PI / 60);
+    double dt = fm_job_dt(&j->sj.job);
     j->nsteps = (long)ceil((r->t_end - r->traj.node[0].t) / dt - 1e-9) + 1;
     trace_init(t, j->nsteps);
     r->restart_every = R;
@@ -154,8 +154,7 @@ static void check_job(const char *path, double y_end, double step, long R,
 
     // a node after the checkpoint moved by 10 um in x and y: full run of
     // the moved nodes against the resumed one
-    double t_ck = nom.traj.node[0].t + kc * j.sj.job.step /
-                                           (j.sj.job.rpm * 2 * M_PI / 60);
+    double t_ck = nom.traj.node[0].t + kc * fm_job_dt(&j.sj.job);
     int i = node_after(&nom.traj, t_ck);
     assert_true(i > 0);
     fm_traj moved = {0};

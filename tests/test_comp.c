@@ -522,8 +522,52 @@ static void poly_at(const gpoly *g, double t, double x[3], double *dist_to,
     *dist_to = best;
 }
 
-// node time codes as design variables (--opt-time): the forward
-// difference of a time code is what it claims, as test_gradient's
+/* the design values *x0 (nv of them) at the repositioned nodes under cfg,
+ * the cost *f0 there and its forward-difference gradient *g (both arrays
+ * the caller's to free) */
+static int grad_at(const fm_comp_cfg *cfg, double **x0, double **g,
+                   double *f0)
+{
+    fm_error err = {0};
+    const fm_traj *base = &fx.res.repositioned;
+    int nv = 0, cap = 7 * base->n;
+    *x0 = calloc(cap, sizeof **x0), *g = calloc(cap, sizeof **g);
+    assert_non_null(*x0);
+    assert_non_null(*g);
+    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, cfg, base, &nv,
+                                  *x0, NULL, 0, NULL, NULL, &err), FM_OK);
+    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, cfg, base, &nv,
+                                  NULL, *x0, 1, f0, *g, &err), FM_OK);
+    return nv;
+}
+
+/* variable j's forward difference g_j against full runs at x0 +- h e_j:
+ * g_j - h/2 f'' equals the central difference exactly when the forward
+ * run (resumed from a checkpoint) is the full run it stands for */
+static void check_forward(const fm_comp_cfg *cfg, const double *x0, int nv,
+                          int j, double h, double f0, double gj,
+                          const char *what)
+{
+    fm_error err = {0};
+    double f[2], *x = calloc(2 * nv, sizeof *x);
+    assert_non_null(x);
+    for (int s = 0; s < 2; s++) {
+        memcpy(x + s * nv, x0, nv * sizeof *x);
+        x[s * nv + j] += s ? -h : h;
+    }
+    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, cfg,
+                                  &fx.res.repositioned, &nv, NULL, x, 2, f,
+                                  NULL, &err), FM_OK);
+    free(x);
+    double gc = (f[0] - f[1]) / (2 * h);
+    double bias = 0.5 * (f[0] - 2 * f0 + f[1]) / h;
+    print_message("%s: forward %+.6e, central %+.6e, h/2 f'' %+.2e\n", what,
+                  gj, gc, bias);
+    assert_true(fabs(gc) > 0); // the variable moves the cost
+    assert_close(gj - bias, gc, 1e-6, 0);
+}
+
+// node time codes as design variables (--opt-time)
 static void test_time_gradient(void **state)
 {
     (void)state;
@@ -532,38 +576,18 @@ static void test_time_gradient(void **state)
         print_message("FM_VALGRIND: time-code gradient not checked\n");
         return;
     }
-    fm_error err = {0};
     fm_comp_cfg cfg = fx.cfg;
     cfg.opt_time = 1;
     cfg.opt_nodes = 1; // the node(s) of largest error: p, v, and time
-    const fm_traj *base = &fx.res.repositioned;
-    int nv = 0, cap = 7 * base->n;
-    double *x0 = calloc(cap, sizeof *x0), *g = calloc(cap, sizeof *g), f0;
-    assert_non_null(x0);
-    assert_non_null(g);
-    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, &cfg, base, &nv,
-                                  x0, NULL, 0, NULL, NULL, &err), FM_OK);
+    double *x0, *g, f0;
+    int nv = grad_at(&cfg, &x0, &g, &f0);
     // per design node x, y: p and v, then t (two nodes may tie)
     assert_true(nv == 5 || nv == 10);
-    // its value is a time between the path's ends
+    const fm_traj *base = &fx.res.repositioned;
     assert_true(x0[4] > base->node[0].t && x0[4] < base->node[base->n - 1].t);
-    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, &cfg, base, &nv,
-                                  NULL, x0, 1, &f0, g, &err), FM_OK);
-    double h = cfg.fd_time, f[2], *x = calloc(2 * nv, sizeof *x);
-    assert_non_null(x);
-    for (int s = 0; s < 2; s++) {
-        memcpy(x + s * nv, x0, nv * sizeof *x);
-        x[s * nv + 4] += s ? -h : h;
-    }
-    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, &cfg, base, &nv,
-                                  NULL, x, 2, f, NULL, &err), FM_OK);
-    double gc = (f[0] - f[1]) / (2 * h);
-    double bias = 0.5 * (f[0] - 2 * f0 + f[1]) / h;
-    print_message("time code of node %.4f s: forward %+.6e, central %+.6e, "
-                  "h/2 f'' %+.2e m^2/s\n", x0[4], g[4], gc, bias);
-    assert_true(fabs(gc) > 0); // the time code moves the cost
-    assert_close(g[4] - bias, gc, 1e-3, 0);
-    free(x0), free(g), free(x);
+    check_forward(&cfg, x0, nv, 4, cfg.fd_time, f0, g[4],
+                  "time code of a design node (m^2/s)");
+    free(x0), free(g);
 }
 
 // the workpiece cost (--cost workpiece): at given nodes it is eq. 11's
@@ -584,18 +608,12 @@ static void test_workpiece_cost(void **state)
     cfg.method = FM_COMP_LBFGS;
     cfg.vel_weight = 0;
     cfg.opt_nodes = 1;
-    const fm_traj *base = &fx.res.repositioned;
-    int nv = 0, cap = 7 * base->n;
-    double *x0 = calloc(cap, sizeof *x0), *g = calloc(cap, sizeof *g), f0;
-    assert_non_null(x0);
-    assert_non_null(g);
-    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, &cfg, base, &nv,
-                                  x0, NULL, 0, NULL, NULL, &err), FM_OK);
-    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, &cfg, base, &nv,
-                                  NULL, x0, 1, &f0, g, &err), FM_OK);
+    double *x0, *g, f0;
+    int nv = grad_at(&cfg, &x0, &g, &f0);
     // the same run by hand: its workpiece against the ideal one
     fm_simrun r;
-    assert_int_equal(fm_simrun_init(&r, &fx.sj, fx.m, base, &err), FM_OK);
+    assert_int_equal(fm_simrun_init(&r, &fx.sj, fx.m, &fx.res.repositioned,
+                                    &err), FM_OK);
     memcpy(r.param, fx.param, fx.m->nparam * sizeof *r.param);
     assert_int_equal(fm_simrun_run(&r, NULL, NULL, NULL, &err), FM_OK);
     fm_stock_diff d;
@@ -607,27 +625,13 @@ static void test_workpiece_cost(void **state)
                   "(%d dexel points, RMS %.3g um)\n", f0, d.all.n,
                   d.all.rms * 1e6);
     assert_close(f0, want, 1e-9, 0);
-    // a position variable's forward difference against central ones
-    int j = 0;
-    double h = cfg.fd_pos, f[2], *x = calloc(2 * nv, sizeof *x);
-    assert_non_null(x);
-    for (int s = 0; s < 2; s++) {
-        memcpy(x + s * nv, x0, nv * sizeof *x);
-        x[s * nv + j] += s ? -h : h;
-    }
-    assert_int_equal(fm_comp_cost(&fx.sj, fx.m, fx.param, &cfg, base, &nv,
-                                  NULL, x, 2, f, NULL, &err), FM_OK);
-    double gc = (f[0] - f[1]) / (2 * h);
-    double bias = 0.5 * (f[0] - 2 * f0 + f[1]) / h;
-    print_message("  d/dx of node %d: forward %+.6e, central %+.6e, h/2 f'' "
-                  "%+.2e m^2/m\n", 0, g[j], gc, bias);
-    assert_true(fabs(gc) > 0);
-    assert_close(g[j] - bias, gc, 1e-6, 0);
+    check_forward(&cfg, x0, nv, 0, cfg.fd_pos, f0, g[0],
+                  "workpiece cost, x of a design node (m^2/m)");
     // Gauss-Newton has no residuals for it: refused with a message
     cfg.method = FM_COMP_GAUSS_NEWTON;
     assert_int_equal(fm_comp_cfg_check(&cfg, &err), FM_BADINPUT);
     assert_non_null(strstr(err.msg, "use the lbfgs method"));
-    free(x0), free(g), free(x);
+    free(x0), free(g);
 }
 
 static void test_gcode(void **state)
@@ -693,7 +697,7 @@ static void test_gcode(void **state)
     double T[12], Ti[12];
     fm_se3_from_xyzrpy(j->placement, T);
     fm_se3_inv(T, Ti);
-    double dt = j->step / (j->rpm * 2 * M_PI / 60) / 7, worst_t = 0,
+    double dt = fm_job_dt(j) / 7, worst_t = 0,
            worst_d = 0;
     long n = 0;
     for (double t = tr.node[0].t + 0.3 * dt; t < t_end; t += dt, n++) {

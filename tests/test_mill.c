@@ -252,7 +252,7 @@ static void test_checkpoint(void **state)
     fm_mill *m0 = fm_mill_new(&j.mill, s0, &err), *m1 = NULL;
     assert_non_null(m0);
     fm_stock *s1 = NULL;
-    double dt = j.step / (j.rpm * 2 * M_PI / 60);
+    double dt = fm_job_dt(&j);
     fm_path_cursor c0, c1;
     fm_path_cursor_init(&c0, &j.path);
     long n = 9000, split = 6000; /* the split is in the cut, y = 2.7 mm */

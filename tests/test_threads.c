@@ -56,7 +56,7 @@ typedef struct worker {
 static int mill_steps(const fm_job *j, fm_mill *m, long from, long to,
                       int finish, uint64_t *hash)
 {
-    double dt = j->step / (j->rpm * 2 * M_PI / 60);
+    double dt = fm_job_dt(j);
     fm_path_cursor c;
     fm_path_cursor_init(&c, &j->path);
     for (long i = from; i < to; i++) {
@@ -141,7 +141,7 @@ static void test_threads(void **state)
     if (fm_job_load(&j, fm_test_src("tests/data/jobs/straight.yaml"), NULL,
                     &err))
         fail_msg("%s", err.msg);
-    double dt = j.step / (j.rpm * 2 * M_PI / 60);
+    double dt = fm_job_dt(&j);
     long n = (long)floor(fm_path_duration(&j.path) / dt) + 1;
     // the checkpoint everybody resumes from: half way, inside the cut
     fm_stock *s0 = fm_stock_block(j.stock_lo, j.stock_hi, j.spacing, &err);

@@ -123,7 +123,7 @@ static void write_summary(FILE *f, const fm_simjob *sj, const fm_simrun *r,
                 "computed-torque" : "prescribed");
     fm_json_int(&js, "steps", r->steps);
     fm_json_int(&js, "steps_in_matter", r->steps_cut);
-    fm_json_num(&js, "dt", sj->job.step / (sj->job.rpm * 2 * M_PI / 60));
+    fm_json_num(&js, "dt", fm_job_dt(&sj->job));
     fm_json_num(&js, "duration", sim_t);
     fm_json_obj(&js, "deviation_in_matter");
     fm_json_str(&js, "units", "m; normal: along the machined wall's normal, "

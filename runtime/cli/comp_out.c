@@ -17,7 +17,6 @@
  */
 #include <errno.h>
 #include <math.h>
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,6 +24,7 @@
 
 #include "base/num.h"
 #include "base/out.h"
+#include "base/par.h"
 #include "base/se3.h"
 #include "cli/comp_out.h"
 
@@ -230,7 +230,7 @@ static int write_gcode(FILE *f, const fm_comp_outputs *o, double tol,
     frame_of(j, &fr);
     // samples dense enough that the trajectory between two of them stays
     // within a tenth of tol of their chord: |p''| dt^2 / 8 <= tol / 10
-    double dt = j->step / (j->rpm * 2 * M_PI / 60), pdd = 0, margin = 0;
+    double dt = fm_job_dt(j), pdd = 0, margin = 0;
     gsample *g = NULL;
     long n = 0;
     for (int it = 0; it < 12; it++) {
@@ -352,23 +352,10 @@ static void run3_one(run3 *w)
     fm_simrun_free(&r);
 }
 
-typedef struct pool {
-    run3 *w;
-    int n, next;
-    pthread_mutex_t lock;
-} pool;
-
-static void *pool_worker(void *arg)
+// job i of an array of run3 (fm_par_for)
+static void run3_job(void *ctx, int i)
 {
-    pool *p = arg;
-    for (;;) {
-        pthread_mutex_lock(&p->lock);
-        int i = p->next++;
-        pthread_mutex_unlock(&p->lock);
-        if (i >= p->n)
-            return NULL;
-        run3_one(&p->w[i]);
-    }
+    run3_one(&((run3 *)ctx)[i]);
 }
 
 // the same nodes (then the same simulation)
@@ -411,17 +398,7 @@ static int run_three(const fm_comp_outputs *o, run3 w[3], fm_error *err)
     }
     long nc = sysconf(_SC_NPROCESSORS_ONLN);
     int nt = o->cfg->threads ? o->cfg->threads : (int)(nc > 0 ? nc : 1);
-    nt = nt < n ? nt : n;
-    pool p = {todo, n, 0, PTHREAD_MUTEX_INITIALIZER};
-    pthread_t th[2];
-    int started = 0;
-    for (; started < nt - 1; started++)
-        if (pthread_create(&th[started], NULL, pool_worker, &p))
-            break;
-    pool_worker(&p);
-    for (int i = 0; i < started; i++)
-        pthread_join(th[i], NULL);
-    pthread_mutex_destroy(&p.lock);
+    fm_par_for(nt, n, run3_job, todo);
     int code = FM_OK;
     for (int i = 0; i < n && code == FM_OK; i++)
         if (todo[i].code != FM_OK) {

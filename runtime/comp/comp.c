@@ -10,7 +10,6 @@
  * vectors of different runs line up index by index.
  */
 #include <math.h>
-#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,6 +19,7 @@
 
 #include "base/clock.h"
 #include "base/lapack.h"
+#include "base/par.h"
 #include "comp/comp.h"
 
 void fm_comp_cfg_defaults(fm_comp_cfg *c)
@@ -253,7 +253,6 @@ static int simulate_keep(const comp *c, const fm_traj *tr, rec *rc,
     if (code != FM_OK)
         return code;
     memcpy(r.param, c->param, c->m->nparam * sizeof *c->param);
-    r.restart_every = FM_COMP_RESTART;
     r.ckpt_at = ck_at;
     r.nckpt_at = nck;
     code = fm_simrun_run(&r, record, out, NULL, err);
@@ -291,46 +290,6 @@ static int simulate(const comp *c, const fm_traj *tr, rec *rc,
                     fm_comp_eval *ev, int surface, fm_error *err)
 {
     return simulate_keep(c, tr, rc, ev, surface, NULL, 0, NULL, err);
-}
-
-//---- parallel loops ----
-
-typedef struct pool {
-    void (*fn)(void *ctx, int i);
-    void *ctx;
-    int n, next;
-    pthread_mutex_t lock;
-} pool;
-
-static void *pool_worker(void *arg)
-{
-    pool *p = arg;
-    for (;;) {
-        pthread_mutex_lock(&p->lock);
-        int i = p->next++;
-        pthread_mutex_unlock(&p->lock);
-        if (i >= p->n)
-            return NULL;
-        p->fn(p->ctx, i);
-    }
-}
-
-// fn(ctx, i) for every i in [0, n), on up to c->threads threads (this one
-// among them); each i writes only its own results, so the outcome does
-// not depend on the thread count
-static void par_for(const comp *c, int n, void (*fn)(void *, int), void *ctx)
-{
-    pool p = {fn, ctx, n, 0, PTHREAD_MUTEX_INITIALIZER};
-    int nt = c->threads < n ? c->threads : n;
-    pthread_t th[64];
-    int started = 0;
-    for (; started < nt - 1 && started < 64; started++)
-        if (pthread_create(&th[started], NULL, pool_worker, &p))
-            break;
-    pool_worker(&p);
-    for (int i = 0; i < started; i++)
-        pthread_join(th[i], NULL);
-    pthread_mutex_destroy(&p.lock);
 }
 
 //---- windowed runs from checkpoints ----
@@ -395,7 +354,7 @@ typedef struct wbatch {
     wjob *job;
 } wbatch;
 
-// one windowed run (par_for)
+// one windowed run (fm_par_for)
 static void window_one(void *ctx, int i)
 {
     const wbatch *b = ctx;
@@ -405,7 +364,6 @@ static void window_one(void *ctx, int i)
     if (fm_simrun_init_like(&r, c->proto, j->tr, &j->err) != FM_OK)
         return;
     r.stop = &j->w.stop;
-    r.restart_every = FM_COMP_RESTART;
     if (j->ck)
         fm_simrun_resume(&r, j->ck, win_record, &j->w, &j->err);
     else
@@ -425,7 +383,7 @@ static void window_one(void *ctx, int i)
 static int run_windows(comp *c, wjob *job, int n, fm_error *err)
 {
     wbatch b = {c, job};
-    par_for(c, n, window_one, &b);
+    fm_par_for(c->threads, n, window_one, &b);
     c->res->sims += n;
     for (int i = 0; i < n; i++)
         if (job[i].err.code != FM_OK) {
@@ -446,7 +404,7 @@ typedef struct batch {
     int surface;       /* also the dexel surface error */
 } batch;
 
-// one simulation of a batch (par_for)
+// one simulation of a batch (fm_par_for)
 static void batch_one(void *ctx, int i)
 {
     batch *b = ctx;
@@ -469,8 +427,8 @@ static void hist_add(comp *c, double cost)
 }
 
 // simulate n node sets on the worker threads; the first error wins
-static int run_batch_s(comp *c, const fm_traj *tr, rec *rc,
-                       fm_comp_eval *ev, int n, int surface, fm_error *err)
+static int run_batch(comp *c, const fm_traj *tr, rec *rc, fm_comp_eval *ev,
+                     int n, int surface, fm_error *err)
 {
     fm_error *errs = calloc(n, sizeof *errs);
     if (!errs) {
@@ -478,7 +436,7 @@ static int run_batch_s(comp *c, const fm_traj *tr, rec *rc,
         return FM_FAIL;
     }
     batch b = {c, tr, rc, ev, errs, surface};
-    par_for(c, n, batch_one, &b);
+    fm_par_for(c->threads, n, batch_one, &b);
     int code = FM_OK;
     for (int i = 0; i < n && code == FM_OK; i++)
         if (errs[i].code != FM_OK) {
@@ -492,19 +450,12 @@ static int run_batch_s(comp *c, const fm_traj *tr, rec *rc,
     return code;
 }
 
-// simulations for a gradient: the cost, no surface error
-static int run_batch(comp *c, const fm_traj *tr, rec *rc, fm_comp_eval *ev,
-                     int n, fm_error *err)
-{
-    return run_batch_s(c, tr, rc, ev, n, 0, err);
-}
-
 // one simulation of a candidate, counted, with its surface error (the
 // comparison of the workpieces costs about 1% of the run)
 static int sim1(comp *c, const fm_traj *tr, rec *rc, fm_comp_eval *ev,
                 fm_error *err)
 {
-    return run_batch_s(c, tr, rc, ev, 1, 1, err);
+    return run_batch(c, tr, rc, ev, 1, 1, err);
 }
 
 static void progress(const comp *c, const char *stage, double done,
@@ -576,9 +527,8 @@ static int section_mean(const rec *r, double t0, double t1, double e[3])
 // the error near t, smoothed: a least-squares line through the recorded
 // steps within +-w/2 of t (w: a few spindle revolutions, so that the
 // tooth-passing ripple, which no path correction can follow, averages
-// out); its value e and slope ed at t
-static void fit_at(const rec *r, double t, double w, double e[3],
-                   double ed[3])
+// out); its value e at t
+static void fit_at(const rec *r, double t, double w, double e[3])
 {
     long lo = 0, hi = r->n;
     while (lo < hi) { // first step at or after t - w/2
@@ -598,7 +548,6 @@ static void fit_at(const rec *r, double t, double w, double e[3],
     }
     if (n < 3) {
         dev_at(r, t, e);
-        ed[0] = ed[1] = ed[2] = 0;
         return;
     }
     double tm = st / n, stt = 0, ste[3] = {0, 0, 0};
@@ -608,10 +557,8 @@ static void fit_at(const rec *r, double t, double w, double e[3],
         for (int i = 0; i < 3; i++)
             ste[i] += d * (r->dev[3 * k + i] - se[i] / n);
     }
-    for (int i = 0; i < 3; i++) {
-        ed[i] = stt > 0 ? ste[i] / stt : 0;
-        e[i] = se[i] / n - ed[i] * tm;
-    }
+    for (int i = 0; i < 3; i++) // the line at t (tm: the steps' mean)
+        e[i] = se[i] / n - (stt > 0 ? ste[i] / stt : 0) * tm;
 }
 
 // move node i by -e (position only)
@@ -694,8 +641,8 @@ static int mirrored(const comp *c, const fm_traj *cur, const rec *rc,
 {
     int code = fm_traj_copy(cand, cur, err);
     for (int i = 0; i < cand->n && code == FM_OK; i++) {
-        double e[3], ed[3];
-        fit_at(rc, cand->node[i].t, fit_window(c), e, ed);
+        double e[3];
+        fit_at(rc, cand->node[i].t, fit_window(c), e);
         mask_task(c, e);
         fm_traj_node nd = cand->node[i];
         for (int k = 0; k < 3; k++)
@@ -711,9 +658,9 @@ static int mirrored(const comp *c, const fm_traj *cur, const rec *rc,
 static int take_best(comp *c, fm_traj *cur, rec *rc, fm_comp_eval *ev,
                      fm_traj *cand, int n, double *gain, fm_error *err)
 {
-    rec crec[4] = {{0}};
-    fm_comp_eval cev[4];
-    int code = run_batch_s(c, cand, crec, cev, n, 1, err), best = -1;
+    rec crec[2] = {{0}}; // n <= 2: alpha_batch below
+    fm_comp_eval cev[2];
+    int code = run_batch(c, cand, crec, cev, n, 1, err), best = -1;
     for (int i = 0; i < n && code == FM_OK; i++)
         if (cev[i].cost < ev->cost &&
             (best < 0 || cev[i].cost < cev[best].cost))
@@ -1137,15 +1084,17 @@ static int cost_and_grad(opt *o, const double *x, double *f, double *g,
         fm_error_set(err, FM_FAIL, "out of memory");
     if (code == FM_OK)
         code = apply(o, x, &tr0, err);
-    // the checkpoint of each variable: the last restart at or before the
-    // start of its node's first segment; the distinct ones, ascending
+    // the checkpoint of each variable: the last restart (the runs' own,
+    // every R steps) at or before the start of its node's first segment;
+    // the distinct ones, ascending
     const fm_traj *nodes = o->base;
-    double dt = c->sj->job.step / (c->sj->job.rpm * 2 * M_PI / 60);
+    double dt = fm_job_dt(&c->sj->job);
+    long R = c->proto->restart_every;
     for (int j = 0; j < nv && code == FM_OK; j++) {
         int i = o->v[j].node;
         double ta = nodes->node[i > 0 ? i - 1 : 0].t - nodes->node[0].t;
         long k = (long)floor(ta / dt * (1 - 1e-12));
-        kc[j] = k / FM_COMP_RESTART * FM_COMP_RESTART;
+        kc[j] = R > 0 ? k / R * R : -1;
         if (kc[j] <= 0)
             kc[j] = -1;
         int seen = 0;
@@ -1443,7 +1392,7 @@ int fm_comp_cost(const fm_simjob *sj, const fm_model *m, const double *param,
         for (int i = 0; i < n && code == FM_OK; i++)
             code = apply(&o, x + (size_t)(first + i) * o.nv, &tr[i], err);
         if (code == FM_OK)
-            code = run_batch(&c, tr, NULL, evs, n, err);
+            code = run_batch(&c, tr, NULL, evs, n, 0, err);
         for (int i = 0; i < n && code == FM_OK; i++)
             f[first + i] = evs[i].cost;
     }

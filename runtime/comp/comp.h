@@ -37,12 +37,6 @@ enum fm_comp_method { FM_COMP_LBFGS, FM_COMP_GAUSS_NEWTON };
  * v_t|^2 */
 enum fm_comp_cost { FM_COST_TCP, FM_COST_WORKPIECE };
 
-/* Every run of a compensation restarts IDA every FM_COMP_RESTART accepted
- * steps (the runs' default, fm_simrun.restart_every), so that stage 4's
- * perturbed runs can resume from checkpoints of the base run and
- * reproduce full runs exactly. */
-#define FM_COMP_RESTART FM_SIMRUN_RESTART
-
 typedef struct fm_comp_cfg {
     int mirror, reposition, insert, optimize; /* stages on (1) or off     */
     int max_reposition;    /* repositioning iterations per round          */

@@ -420,3 +420,7 @@ int fm_job_in_matter(const fm_job *j, const double x[3])
     double dy = fmax(0, fmax(lo[1] - x[1], x[1] - hi[1]));
     return dx * dx + dy * dy < r * r;
 }
+
+double fm_job_omega(const fm_job *j) { return j->rpm * 2 * M_PI / 60; }
+
+double fm_job_dt(const fm_job *j) { return j->step / fm_job_omega(j); }

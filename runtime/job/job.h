@@ -85,6 +85,11 @@ void fm_job_free(fm_job *j);
  * block): one exact sweep per move, what an ideally stiff machine leaves */
 void fm_job_cut_ideal(const fm_job *j, fm_stock *ideal);
 
+/* the spindle speed, rad/s, and the time step: simulation.step of
+ * spindle rotation at that speed, s */
+double fm_job_omega(const fm_job *j);
+double fm_job_dt(const fm_job *j);
+
 /* 1 if the tool with its tip at x (stock frame, axis +z) overlaps the
  * block: the ideal engagement, the gamma of the paper's eq. 8 */
 int fm_job_in_matter(const fm_job *j, const double x[3]);

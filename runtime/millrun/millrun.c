@@ -87,7 +87,7 @@ int fm_job_run(const fm_job *j, fm_run *r, fm_run_step_fn fn, void *ctx,
     double t1 = fm_now();
     r->secs_ideal = t1 - t0;
 
-    double omega = j->rpm * 2 * M_PI / 60;
+    double omega = fm_job_omega(j);
     r->dt = j->step / omega;
     r->duration = fm_path_duration(&j->path);
     if (!(r->duration / r->dt < 1e9)) {

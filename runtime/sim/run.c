@@ -247,8 +247,8 @@ static void sim_cfg(const fm_simrun *r, double *kp, double *kd,
     c->period = sj->period;
     c->q_guess = r->q_pose;
     c->equilibrium = sj->equilibrium;
-    c->omega = j->rpm * 2 * M_PI / 60;
-    c->dt = j->step / c->omega;
+    c->omega = fm_job_omega(j);
+    c->dt = fm_job_dt(j);
     c->t0 = r->traj.node[0].t;
     c->rtol = sj->rtol;
     c->atol_q = sj->atol_q;
@@ -268,7 +268,7 @@ static int run_steps(fm_simrun *r, fm_sim *s, fm_simrun_fn fn, void *ctx,
     const fm_job *j = &r->sj->job;
     double Rpl[9];
     fm_so3_from_rpy(j->placement + 3, Rpl);
-    double dt = j->step / (j->rpm * 2 * M_PI / 60);
+    double dt = fm_job_dt(j);
     long nsteps = (long)ceil((r->t_end - r->traj.node[0].t) / dt - 1e-9);
     long report = nsteps / 100 + 1, k0 = fm_sim_steps(s);
     fm_acc an = {0}, a3 = {0};

@@ -74,8 +74,9 @@ struct fm_sim {
     double t, tcp[12], wrench[6];
     int engaged;
     fm_sim_stats st;
-    double kp[48], kd[48]; /* the gains (cfg's point here: a checkpoint
-                              outlives the caller's arrays)              */
+    /* the gains: cfg's point here, as a checkpoint outlives the caller's
+     * arrays */
+    double kp[FM_SIM_MAXACT], kd[FM_SIM_MAXACT];
     int at_restart;        /* the last step restarted IDA                */
     fm_sim_stats ida0;     /* IDA's counts up to its last restart        */
     size_t nd;             /* doubles in the buffer that q starts         */
@@ -127,7 +128,7 @@ static int targets_at(fm_sim *s, double t)
 // motor torques for the current q, v and targets
 static void control(fm_sim *s, double *Mr)
 {
-    double qa[6 * 8], qda[6 * 8]; /* nact is small: checked in new */
+    double qa[FM_SIM_MAXACT], qda[FM_SIM_MAXACT]; /* checked in new */
     for (int i = 0; i < s->na; i++) {
         qa[i] = s->q[s->act[i]];
         qda[i] = s->v[s->act[i]];
@@ -566,9 +567,9 @@ static int check_cfg(const fm_sim_cfg *c, fm_error *err)
                      "no fused mass_h kernel: regenerate it");
         return FM_BADINPUT;
     }
-    if (m->nact < 1 || m->nact > 48) {
+    if (m->nact < 1 || m->nact > FM_SIM_MAXACT) {
         fm_error_set(err, FM_BADINPUT, "simulation: %d actuated DOFs "
-                     "(1 to 48 supported)", m->nact);
+                     "(1 to %d supported)", m->nact, FM_SIM_MAXACT);
         return FM_BADINPUT;
     }
     if (!(c->dt > 0) || !(c->rtol > 0) || !(c->atol_q > 0) ||

@@ -37,6 +37,9 @@ enum fm_drive {
 /* the Cartesian target at time t (base frame) */
 typedef void (*fm_target_fn)(void *ctx, double t, fm_target *x);
 
+/* actuated DOFs a simulation takes at most */
+#define FM_SIM_MAXACT 48
+
 typedef struct fm_sim_cfg {
     const fm_model *model;
     const double *param;     /* nparam                                     */

@@ -17,7 +17,6 @@
 extern "C" {
 #endif
 
-#define FM_SIM_MAXACT 48
 #define FM_SIM_MAXPARAM 64
 
 typedef struct fm_simjob {
