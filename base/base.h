@@ -131,6 +131,11 @@ typedef struct fm_kernels {
     fm_ops ops[FM_NQUANT];
     fm_kernel mass_h;
     fm_ops mass_h_ops;
+    /* PREFIX_inverse: tau = M qdd + h - F_gravity in O(n) by Newton-Euler,
+     * qdd in out on entry and tau on return (what a residual-form
+     * integrator and a computed-torque controller need) */
+    fm_kernel inverse;
+    fm_ops inverse_ops;
 } fm_kernels;
 
 #ifdef __cplusplus

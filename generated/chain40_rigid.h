@@ -99,6 +99,7 @@
  * Jdqd_tcp         6   1022      6    1641    2879     0    80     0
  * com            120    902      5    1490    1937     0    80     0
  * mass_h        1640   3697     19   11131   13949     0    78     0
+ * inverse         40   1567      8    3483    4832     0    80     0
  */
 #ifndef CHAIN40_RIGID_H
 #define CHAIN40_RIGID_H
@@ -125,6 +126,7 @@ extern "C" {
 #define chain40_rigid_NOUT_Jdqd_tcp 6
 #define chain40_rigid_NOUT_com 120
 #define chain40_rigid_NOUT_mass_h 1640
+#define chain40_rigid_NOUT_inverse 40
 
 /* M(q), ndof x ndof, row-major, symmetric */
 void chain40_rigid_mass(const double *q, const double *qd, const double *p,
@@ -152,6 +154,10 @@ void chain40_rigid_com(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void chain40_rigid_mass_h(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
+   qdd in out on entry, tau in out on return */
+void chain40_rigid_inverse(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the model's data, for programs that link this code: parameter defaults
  * (the model file's values) and names, chain40_rigid_NPARAM each; DOF names and

@@ -23,6 +23,7 @@
  * Jdqd_tcp         6     27      1      14      25     0     8     0
  * com              9     25      1      14      28     0     8     0
  * mass_h          20     80      1      77     107     0     6     0
+ * inverse          4     20      1      20      25     0     4     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -512,5 +513,40 @@ void planar2r_flex_mass_h(
     }
     out[0] += 5; /* armature */
     out[10] += 2; /* armature */
+}
+
+//---- inverse ----
+
+/* inverse: the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler; out holds qdd on entry.
+ * 4 entries, 20 statements in 1 chunk; 20 add, 25 mul, 0 div, 4 trig, 0 other */
+void planar2r_flex_inverse(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    double qdd[4];
+    for (int i = 0; i < 4; i++) /* from out */
+        qdd[i] = out[i];
+    (void)p;
+    (void)w;
+    const double dwI1_z = qdd[0] + qdd[1];
+    const double dwI3_z = dwI1_z + qdd[2] + qdd[3];
+    const double C3 = cos(q[3]);
+    const double S3 = sin(q[3]);
+    const double S2 = sin(q[2]);
+    const double C2 = cos(q[2]);
+    const double wL1_z = qd[0] + qd[1];
+    const double t1 = wL1_z*wL1_z;
+    const double aI2_y = S2*t1 + C2*dwI1_z;
+    const double aI2_x = S2*dwI1_z - C2*t1;
+    const double aI3_y = C3*aI2_y - S3*aI2_x;
+    const double fI3_3 = 32.03750000000001*dwI3_z + 48*aI3_y;
+    const double fI3_5 = 90*aI3_y + 48*dwI3_z;
+    const double wL3_z = wL1_z + qd[2] + qd[3];
+    const double fI3_4 = 90*(S3*aI2_y + C3*aI2_x) - 48*(wL3_z*wL3_z);
+    const double fI1_3 = 33.395833333333336*dwI1_z + (fI3_3 + (C2*(C3*fI3_5 + S3*fI3_4) + S2*(C3*fI3_4 - S3*fI3_5)));
+    out[0] = fI1_3 + 5*qdd[0];
+    out[1] = fI1_3;
+    out[2] = fI3_3 + 2*qdd[2];
+    out[3] = fI3_3;
 }
 

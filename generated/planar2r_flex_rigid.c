@@ -21,6 +21,7 @@
  * Jdqd_tcp         6     16      1       6      14     0     4     0
  * com              9     17      1       6      14     0     4     0
  * mass_h           6     36      1      28      37     0     2     0
+ * inverse          2     10      1      12      17     0     2     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -368,5 +369,30 @@ void planar2r_flex_rigid_mass_h(
     }
     out[0] += 5; /* armature */
     out[3] += 2; /* armature */
+}
+
+//---- inverse ----
+
+/* inverse: the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler; out holds qdd on entry.
+ * 2 entries, 10 statements in 1 chunk; 12 add, 17 mul, 0 div, 2 trig, 0 other */
+void planar2r_flex_rigid_inverse(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    double qdd[2];
+    for (int i = 0; i < 2; i++) /* from out */
+        qdd[i] = out[i];
+    (void)p;
+    (void)w;
+    const double dwI1_z = qdd[0] + qdd[1];
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
+    const double t1 = qd[0]*qd[0];
+    const double aI1_y = S1*t1 + C1*qdd[0];
+    const double fI1_3 = 32.03750000000001*dwI1_z + 48*aI1_y;
+    const double wL1_z = qd[0] + qd[1];
+    const double t2 = C1*(90*aI1_y + 48*dwI1_z) + S1*(90*(S1*qdd[0] - C1*t1) - 48*(wL1_z*wL1_z));
+    out[0] = 33.395833333333336*qdd[0] + (fI1_3 + t2) + 5*qdd[0];
+    out[1] = fI1_3 + 2*qdd[1];
 }
 

@@ -21,6 +21,7 @@
  * Jdqd_tcp         6     16      1       6      14     0     4     0
  * com              9     17      1       6      14     0     4     0
  * mass_h           6     36      1      28      37     0     2     0
+ * inverse          2     10      1      12      17     0     2     0
  */
 #ifndef PLANAR2R_FLEX_RIGID_H
 #define PLANAR2R_FLEX_RIGID_H
@@ -47,6 +48,7 @@ extern "C" {
 #define planar2r_flex_rigid_NOUT_Jdqd_tcp 6
 #define planar2r_flex_rigid_NOUT_com 9
 #define planar2r_flex_rigid_NOUT_mass_h 6
+#define planar2r_flex_rigid_NOUT_inverse 2
 #define planar2r_flex_rigid_P_k_s1_t 0
 #define planar2r_flex_rigid_P_d_s1_t 1
 #define planar2r_flex_rigid_P_k_s2_t 2
@@ -78,6 +80,10 @@ void planar2r_flex_rigid_com(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void planar2r_flex_rigid_mass_h(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
+   qdd in out on entry, tau in out on return */
+void planar2r_flex_rigid_inverse(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the model's data, for programs that link this code: parameter defaults
  * (the model file's values) and names, planar2r_flex_rigid_NPARAM each; DOF names and

@@ -23,6 +23,7 @@
  * Jdqd_tcp         6      6      1       0       0     0     0     0
  * com              9      9      1       2       0     0     0     0
  * mass_h          20     54      1      52      65     0     0     0
+ * inverse          4      7      1       5       4     0     0     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -386,5 +387,29 @@ void toolmass_mass_h(
             for (int i = 0; i < j; i++)
                 out[4 * i + j] = out[4 * j + i];
     }
+}
+
+//---- inverse ----
+
+/* inverse: the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler; out holds qdd on entry.
+ * 4 entries, 7 statements in 1 chunk; 5 add, 4 mul, 0 div, 0 trig, 0 other */
+void toolmass_inverse(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    double qdd[4];
+    for (int i = 0; i < 4; i++) /* from out */
+        qdd[i] = out[i];
+    (void)q;
+    (void)qd;
+    (void)p;
+    (void)w;
+    const double t1 = 50*qdd[0];
+    const double fI3_5 = 200*(qdd[0] + qdd[2]);
+    out[0] = t1 + (t1 + fI3_5);
+    const double fI3_6 = 200*(qdd[1] + qdd[3]);
+    out[1] = 50*qdd[1] + fI3_6;
+    out[2] = fI3_5;
+    out[3] = fI3_6;
 }
 

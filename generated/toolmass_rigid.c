@@ -21,6 +21,7 @@
  * Jdqd_tcp         6      6      1       0       0     0     0     0
  * com              9      9      1       0       0     0     0     0
  * mass_h           6     26      1      15      20     0     0     0
+ * inverse          2      2      1       0       2     0     0     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -315,5 +316,24 @@ void toolmass_rigid_mass_h(
             for (int i = 0; i < j; i++)
                 out[2 * i + j] = out[2 * j + i];
     }
+}
+
+//---- inverse ----
+
+/* inverse: the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler; out holds qdd on entry.
+ * 2 entries, 2 statements in 1 chunk; 0 add, 2 mul, 0 div, 0 trig, 0 other */
+void toolmass_rigid_inverse(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    double qdd[2];
+    for (int i = 0; i < 2; i++) /* from out */
+        qdd[i] = out[i];
+    (void)q;
+    (void)qd;
+    (void)p;
+    (void)w;
+    out[0] = 300*qdd[0];
+    out[1] = 250*qdd[1];
 }
 

@@ -90,6 +90,7 @@
  * Jdqd_tcp         6     79      1      83     155     0    12     0
  * com             45     83      1      57      79     0    10     0
  * mass_h          42    257      2     407     549     0    10     0
+ * inverse          6    105      1     159     228     0    10     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -1285,5 +1286,124 @@ void tx200_rigid_mass_h(
     out[21] += 4; /* armature */
     out[28] += 4; /* armature */
     out[35] += 2; /* armature */
+}
+
+//---- inverse ----
+
+/* inverse: the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler; out holds qdd on entry.
+ * 6 entries, 105 statements in 1 chunk; 159 add, 228 mul, 0 div, 10 trig, 0 other */
+void tx200_rigid_inverse(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    double qdd[6];
+    for (int i = 0; i < 6; i++) /* from out */
+        qdd[i] = out[i];
+    (void)w;
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
+    const double wL1_x = C1*qd[0];
+    const double t1 = qd[1]*wL1_x;
+    const double t2 = t1 + S1*qdd[0];
+    const double S2 = sin(q[2]);
+    const double C2 = cos(q[2]);
+    const double t3 = S1*qd[0];
+    const double wL2_x = C2*t3 + S2*wL1_x;
+    const double dwI1_x = C1*qdd[0] - qd[1]*t3;
+    const double dwI2_y = C2*dwI1_x - S2*t2 - qd[2]*wL2_x;
+    const double dwI3_z = dwI2_y + qdd[3];
+    const double C4 = cos(q[4]);
+    const double S4 = sin(q[4]);
+    const double wL2_y = C2*wL1_x - S2*t3;
+    const double wL3_z = wL2_y + qd[3];
+    const double S3 = sin(q[3]);
+    const double C3 = cos(q[3]);
+    const double wL2_z = qd[1] + qd[2];
+    const double wL3_x = C3*wL2_x - S3*wL2_z;
+    const double wL4_x = S4*wL3_z + C4*wL3_x;
+    const double t4 = C3*wL2_z + S3*wL2_x;
+    const double wL4_z = t4 + qd[4];
+    const double dwI2_z = qdd[1] + qdd[2];
+    const double dwI2_x = qd[2]*wL2_y + (C2*t2 + S2*dwI1_x);
+    const double dwI3_x = C3*dwI2_x - S3*dwI2_z - qd[3]*t4;
+    const double dwI4_y = C4*dwI3_z - S4*dwI3_x - qd[4]*wL4_x;
+    const double S5 = sin(q[5]);
+    const double C5 = cos(q[5]);
+    const double wL5_x = S5*wL4_z - C5*wL4_x;
+    const double t5 = 0.19191666666666668 + 0.015625*p[0];
+    const double wL5_y = C5*wL4_z + S5*wL4_x;
+    const double t6 = t5*wL5_y;
+    const double t7 = t5*wL5_x;
+    const double fI5_3 = wL5_x*t6 - wL5_y*t7 + 0.06299999999999999*(dwI4_y + qdd[5]);
+    const double fI4_2 = 0.043333333333333335*(wL4_x*wL4_z) + 0.12333333333333334*dwI4_y + fI5_3;
+    const double wL4_y = C4*wL3_z - S4*wL3_x;
+    const double t8 = wL4_y*wL4_z;
+    const double dwI4_x = qd[4]*wL4_y + (S4*dwI3_z + C4*dwI3_x);
+    const double wL5_z = wL4_y + qd[5];
+    const double t9 = qd[3]*wL3_x + (C3*dwI2_z + S3*dwI2_x);
+    const double dwI4_z = t9 + qdd[4];
+    const double dwI5_y = C5*dwI4_z + S5*dwI4_x - qd[5]*wL5_x;
+    const double t10 = 0.125*p[0] - 0.125;
+    const double aI2_z = 0.25*qdd[0] + (0.95*t1 + 0.95*t2);
+    const double t11 = wL2_y*wL2_z;
+    const double t12 = aI2_z + (0.8*t11 + 0.8*dwI2_x);
+    const double t13 = qd[0]*qd[0];
+    const double t14 = 0.25*(C1*t13) + 9.81*S1;
+    const double t15 = wL1_x*t3;
+    const double t16 = 0.95*qdd[1] - 0.95*t15 - t14;
+    const double t17 = 9.81*C1 - 0.25*(S1*t13) - (0.95*(qd[1]*qd[1]) + 0.95*(t3*t3));
+    const double aI2_x = S2*t17 - C2*t16;
+    const double t18 = wL2_x*wL2_y;
+    const double t19 = aI2_x + (0.8*t18 - 0.8*dwI2_z);
+    const double aI4_z = C3*t12 + S3*t19;
+    const double t20 = aI4_z + (0.194*t8 + 0.194*dwI4_x);
+    const double t21 = wL2_x*wL2_x;
+    const double t22 = wL2_z*wL2_z;
+    const double aI2_y = S2*t16 + C2*t17;
+    const double aI3_z = aI2_y - (0.8*t21 + 0.8*t22);
+    const double aI3_x = C3*t19 - S3*t12;
+    const double aI4_x = S4*aI3_z + C4*aI3_x;
+    const double t23 = aI4_x + (0.194*(wL4_x*wL4_y) - 0.194*dwI4_z);
+    const double aI5_x = S5*t20 - C5*t23;
+    const double fI5_2 = wL5_z*t7 - 0.06299999999999999*(wL5_x*wL5_z) + t5*dwI5_y + t10*aI5_x;
+    const double dwI5_x = qd[5]*wL5_y + (S5*dwI4_z - C5*dwI4_x);
+    const double aI5_y = C5*t20 + S5*t23;
+    const double fI5_1 = 0.06299999999999999*(wL5_y*wL5_z) - wL5_z*t6 + t5*dwI5_x - t10*aI5_y;
+    const double t24 = t10*wL5_y;
+    const double Ic5_m = 5 + p[0];
+    const double fI5_5 = wL5_z*t24 + (Ic5_m*aI5_y - t10*dwI5_x);
+    const double t25 = t10*wL5_x;
+    const double fI5_4 = wL5_z*t25 + (Ic5_m*aI5_x + t10*dwI5_y);
+    const double t26 = C5*fI5_5 + S5*fI5_4;
+    const double fI4_1 = 0.12333333333333334*dwI4_x - 0.043333333333333335*t8 + (S5*fI5_2 - C5*fI5_1 + 0.194*t26);
+    const double fI3_3 = 0.576*dwI3_z + (C4*fI4_2 + S4*fI4_1);
+    const double fI2_2 = 0.8639999999999999*dwI2_y + fI3_3;
+    const double t27 = wL3_x*wL3_z;
+    const double t28 = S5*fI5_5 - C5*fI5_4;
+    const double fI4_3 = 0.08*dwI4_z + (C5*fI5_2 + S5*fI5_1 - 0.194*t28);
+    const double fI3_2 = 2.1119999999999997*t27 - 2.6879999999999997*t9 - 12*aI3_x - fI4_3;
+    const double t29 = t4*wL3_z;
+    const double fI3_1 = 2.1119999999999997*t29 + 2.6879999999999997*dwI3_x - 12*aI4_z + (C4*fI4_1 - S4*fI4_2);
+    const double fI3_5 = 12*t29 + (12*dwI3_x - 80*aI4_z) - (25*aI4_z + t26);
+    const double aI4_y = C4*aI3_z - S4*aI3_x;
+    const double fI5_6 = Ic5_m*(aI4_y - (0.194*(wL4_x*wL4_x) + 0.194*(wL4_z*wL4_z))) - (wL5_y*t24 + wL5_x*t25);
+    const double fI4_5 = 25*aI4_y + fI5_6;
+    const double fI4_4 = 25*aI4_x + t28;
+    const double fI3_4 = 80*aI3_x + 12*t9 - 12*t27 + (C4*fI4_4 - S4*fI4_5);
+    const double t30 = C3*fI3_5 + S3*fI3_4;
+    const double fI2_1 = 25.168*t11 + 26.032*dwI2_x + 48*aI2_z + (C3*fI3_1 - S3*fI3_2 - 0.8*t30);
+    const double fI2_6 = 48*t11 + (120*aI2_z + 48*dwI2_x) - t30;
+    const double fI1_2 = S2*fI2_2 - C2*fI2_1 - 0.95*fI2_6 - (64.94583333333333*t1 + 67.42083333333332*t2 + 26.125*qdd[0]);
+    const double t31 = C1*(2.475*dwI1_x + (C2*fI2_2 + S2*fI2_1)) - S1*fI1_2 + 0.25*(104.5*t1 + (55*qdd[0] + 104.5*t2) + fI2_6);
+    out[0] = 13.75*qdd[0] + t31 + 40*qdd[0];
+    const double t32 = C3*fI3_4 - S3*fI3_5;
+    const double fI2_3 = 26.032*dwI2_z - 25.168*t18 - 48*aI2_x - (C3*fI3_2 + S3*fI3_1 + 0.8*t32);
+    const double fI2_5 = 120*aI2_y - (48*t21 + 48*t22) + (12*(t4*t4) + 12*(wL3_x*wL3_x) + 80*aI3_z + (C4*fI4_5 + S4*fI4_4));
+    const double t33 = fI2_3 + 0.95*(S2*fI2_5 - C2*(48*t18 + (120*aI2_x - 48*dwI2_z) + t32));
+    out[1] = 67.42083333333332*qdd[1] - 64.94583333333333*t15 - 104.5*t14 + t33 + 40*qdd[1];
+    out[2] = fI2_3 + 20*qdd[2];
+    out[3] = fI3_3 + 4*qdd[3];
+    out[4] = fI4_3 + 4*qdd[4];
+    out[5] = fI5_3 + 2*qdd[5];
 }
 

@@ -90,6 +90,7 @@
  * Jdqd_tcp         6     79      1      83     155     0    12     0
  * com             45     83      1      57      79     0    10     0
  * mass_h          42    257      2     407     549     0    10     0
+ * inverse          6    105      1     159     228     0    10     0
  */
 #ifndef TX200_RIGID_H
 #define TX200_RIGID_H
@@ -116,6 +117,7 @@ extern "C" {
 #define tx200_rigid_NOUT_Jdqd_tcp 6
 #define tx200_rigid_NOUT_com 45
 #define tx200_rigid_NOUT_mass_h 42
+#define tx200_rigid_NOUT_inverse 6
 #define tx200_rigid_P_spindle_mass 0
 #define tx200_rigid_P_k_link1_z 1
 #define tx200_rigid_P_d_link1_z 2
@@ -212,6 +214,10 @@ void tx200_rigid_com(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void tx200_rigid_mass_h(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
+   qdd in out on entry, tau in out on return */
+void tx200_rigid_inverse(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the model's data, for programs that link this code: parameter defaults
  * (the model file's values) and names, tx200_rigid_NPARAM each; DOF names and

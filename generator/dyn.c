@@ -328,6 +328,7 @@ void fm_dyn_free(fm_dyn *d)
     fm_ex_pool_free(d->pool);
     for (int k = 0; k < FM_NQUANT; k++)
         free(d->out[k]);
+    free(d->inv);
     free(d->crb_S);
     free(d->crb_F);
     free(d->crb_parent);
@@ -392,6 +393,7 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
         d->out[k] = calloc(d->nout[k] ? d->nout[k] : 1, sizeof(fm_ex));
         ok = d->out[k] != NULL;
     }
+    ok = ok && (d->inv = calloc(nq ? nq : 1, sizeof(fm_ex)));
     if (!ok) {
         fm_error_set(err, FM_FAIL, "out of memory building the dynamics");
         free_builder(&b);
@@ -412,6 +414,10 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
     if (rc == FM_OK) {
         dyn_tcp(&b);
         springs(&b);
+        // last, so that the other kernels' nodes keep their numbers
+        if (dyn_inverse(&b))
+            fm_error_set(err, rc = FM_FAIL, "out of memory building the "
+                         "inverse dynamics");
         // the pool's failure is sticky: one check covers every stage
         if (fm_ex_pool_error(b.x))
             fm_error_set(err, rc = FM_FAIL, "%s: %s", t->source,

@@ -4,7 +4,8 @@
  * Built with recursive formulations in the world (base) frame, never by
  * expanding closed forms: kinematics body by body, composite rigid bodies
  * for M (O(n*depth)), Newton-Euler with qdd = 0 for h (O(n)), subtree sums
- * for gravity (O(n)), the acceleration recursion for Jdot*qd.
+ * for gravity (O(n)), the acceleration recursion for Jdot*qd, and
+ * Newton-Euler with qdd and gravity for the inverse dynamics (O(n)).
  */
 #ifndef FM_DYN_H
 #define FM_DYN_H
@@ -28,6 +29,10 @@ typedef struct fm_dyn {
     fm_ex *crb_S, *crb_F;       /* 6 per DOF                              */
     int *crb_parent;            /* DOF -> parent DOF, -1 for a root       */
     double *crb_arm;            /* DOF -> armature                        */
+    /* the inverse dynamics M qdd + h - F_gravity, ndof entries, by
+     * Newton-Euler with qdd (FM_EX_QDD) and gravity as a base acceleration:
+     * the same values as the sum of the quantities, in O(n) */
+    fm_ex *inv;
 } fm_dyn;
 
 /* variables: q = FM_EX_Q 0..ndof-1, qd = FM_EX_QD, parameters = FM_EX_P in

@@ -1,5 +1,7 @@
 /* dyn_bias.c: h(q, qd) by Newton-Euler with qdd = 0 and no gravity (O(n)),
- * and Jdot*qd at the TCP from the same acceleration recursion.
+ * Jdot*qd at the TCP from the same acceleration recursion, and the inverse
+ * dynamics M qdd + h - F_gravity by the same recursion with qdd and with
+ * gravity as an acceleration of the base (O(n): M is never formed).
  *
  * h is computed in each DOF's own (axis-aligned) frame, in the classical
  * form (angular velocity, angular acceleration, acceleration of the frame
@@ -112,10 +114,28 @@ static void cross_ez(dynb *b, const fm_ex u[3], fm_ex s, fm_ex out[3])
 // are constants and the joint axis is z: h_j is one component of the
 // force.  Classical form (angular velocity and acceleration, acceleration
 // of the frame origin): no linear velocity is needed.
-static int bias_local(dynb *b)
+// the joint acceleration of DOF j: qdd[j], or a mimic's qm qdd[qi]
+static fm_ex accel_of(dynb *b, int j)
+{
+    fm_expool *x = b->x;
+    fm_ex a = fm_ex_var(x, FM_EX_QDD, b->qi[j]);
+    if (!b->t->body[b->body[j]].mimic)
+        return a;
+    return fm_ex_mul(x, dv_k(b, b->qm[j]), a);
+}
+
+// names of the recursion's values: h's, or the inverse dynamics' (whose
+// accelerations and forces differ from h's)
+static const char *const names[2][3] = {{"dwL%d", "aL%d", "fL%d"},
+                                        {"dwI%d", "aI%d", "fI%d"}};
+
+// Newton-Euler in the DOF frames: h (inverse = 0: qdd = 0, no gravity)
+// into out[FM_H] and Jdot*qd, or the inverse dynamics into d->inv
+static int newton_euler(dynb *b, int inverse)
 {
     fm_expool *x = b->x;
     int n = b->n;
+    const char *const *nm = names[inverse != 0];
     dyn_sv *w = calloc(n + 1, sizeof *w), *a = calloc(n + 1, sizeof *a),
            *fc = calloc(n + 1, sizeof *fc);
     joint *J = calloc(n + 1, sizeof *J);
@@ -147,6 +167,13 @@ static int bias_local(dynb *b)
             joint_rt(b, &J[j], t, a[j].l);
             joint_rt(b, &J[j], w[p].a, w[j].a);
             joint_rt(b, &J[j], a[p].a, a[j].a);
+        } else if (inverse) {
+            // gravity as the base accelerating upwards (-g), in the world
+            double g[3];
+            for (int k = 0; k < 3; k++)
+                g[k] = -b->t->gravity[k];
+            dv_const(b, g, u);
+            joint_rt(b, &J[j], u, a[j].l);
         }
         cross_ez(b, w[j].a, qd, t);
         if (rev) {
@@ -156,9 +183,13 @@ static int bias_local(dynb *b)
             dv_add(b, t, t, t);             // Coriolis: 2 w x z qd
             dv_add(b, a[j].l, t, a[j].l);
         }
+        if (inverse) { // + z qdd
+            fm_ex *az = rev ? &a[j].a[2] : &a[j].l[2];
+            *az = fm_ex_add(x, *az, accel_of(b, j));
+        }
         dv_hint3(b, w[j].a, "wL%d", j);
-        dv_hint3(b, a[j].a, "dwL%d", j);
-        dv_hint3(b, a[j].l, "aL%d", j);
+        dv_hint3(b, a[j].a, nm[0], j);
+        dv_hint3(b, a[j].l, nm[1], j);
     }
     // about the frame origin: f = m a + dw x h + w x (w x h),
     // n = I dw + w x I w + h x a
@@ -184,13 +215,13 @@ static int bias_local(dynb *b)
         dv_add(b, fc[j].a, u, fc[j].a);
     }
     static const char *const fx[6] = {"_1", "_2", "_3", "_4", "_5", "_6"};
-    fm_ex *h = b->d->out[FM_H];
+    fm_ex *h = inverse ? b->d->inv : b->d->out[FM_H];
     for (int i = 0; b->mimic && i < b->nq; i++)
         h[i] = zero;
     for (int j = n - 1; j >= 0; j--) {
         for (int k = 0; k < 3; k++) {
-            dv_hint(b, fc[j].a[k], "fL%d", j, fx[k]);
-            dv_hint(b, fc[j].l[k], "fL%d", j, fx[3 + k]);
+            dv_hint(b, fc[j].a[k], nm[2], j, fx[k]);
+            dv_hint(b, fc[j].l[k], nm[2], j, fx[3 + k]);
         }
         int rev = b->t->body[b->body[j]].joint == FM_JOINT_REVOLUTE;
         if (!b->mimic)
@@ -204,7 +235,21 @@ static int bias_local(dynb *b)
             dv_sadd(b, &fc[p], &t, &fc[p]);
         }
     }
-    tcp_accel(b, w, a);
+    if (inverse) {
+        // M's armature, where dyn_mass adds it: on the diagonal entry of
+        // the DOF's coordinate
+        for (int j = 0; j < n; j++) {
+            const fm_body *y = &b->t->body[b->body[j]];
+            if (y->actuated && y->armature != 0) {
+                fm_ex *e = &h[b->qi[j]];
+                fm_ex qdd = fm_ex_var(x, FM_EX_QDD, b->qi[j]);
+                *e = fm_ex_add(x, *e,
+                               fm_ex_mul(x, dv_k(b, y->armature), qdd));
+            }
+        }
+    } else {
+        tcp_accel(b, w, a);
+    }
     free(w);
     free(a);
     free(fc);
@@ -215,5 +260,11 @@ static int bias_local(dynb *b)
 // h and Jdot*qd
 int dyn_bias(dynb *b)
 {
-    return bias_local(b);
+    return newton_euler(b, 0);
+}
+
+// M qdd + h - F_gravity
+int dyn_inverse(dynb *b)
+{
+    return newton_euler(b, 1);
 }

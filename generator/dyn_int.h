@@ -144,7 +144,8 @@ int dyn_tcp_const(dynb *b, double et[12]);
 int dyn_tcp_point(dynb *b, fm_ex P[3]);
 int dyn_inertias(dynb *b, fm_error *err);     /* dyn_mass.c: I, Ic     */
 void dyn_mass(dynb *b);                        /* dyn_mass.c: M, F_grav */
-/* dyn_bias.c: h, Jdqd; FM_FAIL when out of memory */
+/* dyn_bias.c: h, Jdqd; the inverse dynamics; FM_FAIL when out of memory */
 int dyn_bias(dynb *b);
+int dyn_inverse(dynb *b);
 
 #endif

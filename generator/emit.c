@@ -95,8 +95,8 @@ void emit_plan_free(plan *p)
 //---- passes 1-2: uses and materialization ----
 
 // mark what the outputs need and count references; FM_OK, or FM_BADINPUT
-// on qdd
-static int plan_uses(plan *p, const fm_ex *ex, int n)
+// on qdd where the function does not take it
+static int plan_uses(plan *p, const fm_ex *ex, int n, int take_qdd)
 {
     const fm_expool *x = p->x;
     for (int k = 0; k < n; k++)
@@ -105,7 +105,7 @@ static int plan_uses(plan *p, const fm_ex *ex, int n)
         if (!p->need[i])
             continue;
         const fm_exnode *d = fm_ex_node(x, i);
-        if (d->op == FM_EX_QDD)
+        if (d->op == FM_EX_QDD && !take_qdd)
             return FM_BADINPUT; // kernels take no accelerations
         if (d->a >= 0)
             p->need[d->a] = 1;
@@ -434,6 +434,10 @@ static void put_expr(plan *p, FILE *f, fm_ex e, int min)
         p->used |= USE_P;
         fprintf(f, "p[%d]", d->var);
         return;
+    case FM_EX_QDD:
+        p->used |= USE_QDD;
+        fprintf(f, "qdd[%d]", d->var);
+        return;
     default:
         break;
     }
@@ -612,7 +616,8 @@ void emit_chunk_begin(plan *p, FILE *f, int c, const char *indent)
 
 // all four passes for the outputs ex[0..n-1]
 plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
-                      int max_stmts, const char *what, fm_error *err)
+                      int max_stmts, int take_qdd, const char *what,
+                      fm_error *err)
 {
     if (fm_ex_pool_error(x)) {
         fm_error_set(err, FM_FAIL, "emit: %s", fm_ex_pool_error(x));
@@ -623,6 +628,7 @@ plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
         return NULL;
     p->x = x;
     p->out_w = -1;
+    p->qdd_w = -1;
     for (int k = 0; k < n; k++) {
         if (ex[k] < 0 || ex[k] >= fm_ex_count(x)) {
             fm_error_set(err, FM_FAIL, "emit: %s[%d] is not an expression",
@@ -651,7 +657,7 @@ plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
     for (int i = 0; i < top; i++)
         p->st[i] = p->slot[i] = p->last[i] = p->partner[i] = p->local[i] =
             p->cstamp[i] = -1;
-    if (plan_uses(p, ex, n)) {
+    if (plan_uses(p, ex, n, take_qdd)) {
         fm_error_set(err, FM_FAIL, "emit: %s depends on accelerations qdd, "
                      "which kernels do not take", what);
         emit_plan_free(p);
@@ -670,6 +676,8 @@ plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
         plan_slots(p, max_stmts);
     if (!p->oom)
         plan_names(p);
+    if (take_qdd)
+        p->qdd_w = p->nwork;
     if (!p->oom)
         return p;
 oom:
@@ -696,7 +704,7 @@ int fm_emit_entry(const fm_dyn *d, enum fm_quantity q, int index, FILE *f)
     if ((int)q < 0 || q >= FM_NQUANT || index < 0 || index >= d->nout[q])
         return FM_BADINPUT;
     fm_error err = {0};
-    plan *p = emit_plan_build(d->pool, &d->out[q][index], 1, INT_MAX,
+    plan *p = emit_plan_build(d->pool, &d->out[q][index], 1, INT_MAX, 0,
                          fm_quantity_name[q], &err);
     if (!p)
         return FM_FAIL;

@@ -15,6 +15,11 @@
  * form): hash-consed subexpressions they share, sin/cos and rotations
  * first, are computed once.  It is not an fm_quantity, whose entries are
  * one quantity each.
+ *
+ * And PREFIX_inverse, the inverse dynamics tau = M(q) qdd + h(q,qd) -
+ * F_gravity(q) by Newton-Euler (O(n), M never formed): qdd arrives in
+ * out, which the function overwrites with tau.  The simulation's
+ * residual and the controller need exactly this.
  */
 #ifndef FM_EMIT_H
 #define FM_EMIT_H
@@ -32,6 +37,8 @@ typedef struct fm_code {
     int nchunk[FM_NQUANT];        /* static chunks per function            */
     fm_ops ops_mass_h;            /* PREFIX_mass_h: M and h in one call    */
     int nstmt_mass_h, nchunk_mass_h;
+    fm_ops ops_inverse;           /* PREFIX_inverse: M qdd + h - F_gravity */
+    int nstmt_inverse, nchunk_inverse;
 } fm_code;
 
 typedef struct fm_emit_opts {

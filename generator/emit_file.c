@@ -36,6 +36,14 @@ static void put_unused(FILE *f, unsigned used)
             fprintf(f, "    (void)%s;\n", param_name[i]);
 }
 
+// a chunk's name qdd for the accelerations (in w, where the inverse
+// dynamics keeps what arrived in out)
+static void put_qdd(FILE *f, const plan *p, unsigned used)
+{
+    if (used & USE_QDD)
+        fprintf(f, "    const double *qdd = w + %d;\n", p->qdd_w);
+}
+
 // the definition line of a kernel or one of its chunks
 static void put_signature(FILE *f, const char *storage, const char *name)
 {
@@ -187,6 +195,8 @@ typedef struct kspec {
     int nex;
     const int *map;     /* NULL, or the plan's out_map                   */
     int crb;            /* M's loop over S . F follows the chunks        */
+    int nqdd;           /* > 0: the expressions read qdd[0..nqdd-1],
+                           which arrive in out (the inverse dynamics)    */
 } kspec;
 
 // the crb form's S and F as 12 * ndof expressions, DOF by DOF from the tip
@@ -215,8 +225,8 @@ static int put_kernel(FILE *f, const fm_dyn *d, const kspec *ks,
     // with the crb loop the chunks compute S and F into w, after the
     // chunks' own slots, and the loop forms the products
     int crb = ks->crb;
-    plan *p = emit_plan_build(d->pool, ks->ex, ks->nex, max_stmts, ks->name,
-                              err);
+    plan *p = emit_plan_build(d->pool, ks->ex, ks->nex, max_stmts,
+                              ks->nqdd > 0, ks->name, err);
     if (!p)
         return FM_FAIL;
     p->out_map = ks->map;
@@ -265,7 +275,10 @@ static int put_kernel(FILE *f, const fm_dyn *d, const kspec *ks,
     }
     st->nstmt = p->ns;
     st->nchunk = p->nchunk;
-    st->nwork = crb ? p->out_w + 12 * d->ndof : p->nwork;
+    // chunks read qdd from w, one function from a local copy
+    int qdd_in_w = ks->nqdd > 0 && p->nchunk > 1;
+    st->nwork = crb ? p->out_w + 12 * d->ndof
+                    : p->nwork + (qdd_in_w ? ks->nqdd : 0);
     st->ops = p->ops;
 
     fprintf(f, "\n//---- %s ----\n\n", ks->name);
@@ -276,7 +289,8 @@ static int put_kernel(FILE *f, const fm_dyn *d, const kspec *ks,
             fprintf(f, "// %s, part %d of %d\n", ks->name, c + 1, p->nchunk);
             put_signature(f, "FM_CHUNK void ", cname);
             fputs("{\n", f);
-            put_unused(f, used[c]);
+            put_unused(f, used[c] | (used[c] & USE_QDD ? USE_W : 0));
+            put_qdd(f, p, used[c]);
             fputs(body[c].text, f);
             fputs("}\n\n", f);
         }
@@ -288,12 +302,22 @@ static int put_kernel(FILE *f, const fm_dyn *d, const kspec *ks,
             p->ops.div, p->ops.trig, p->ops.other);
     put_signature(f, "void ", name);
     fputs("{\n", f);
+    // qdd arrives in out, which the statements overwrite as they go
+    if (qdd_in_w)
+        fprintf(f, "    for (int i = 0; i < %d; i++) /* qdd, from out */\n"
+                   "        w[%d + i] = out[i];\n", ks->nqdd, p->qdd_w);
+    else if (ks->nqdd > 0)
+        fprintf(f, "    double qdd[%d];\n    for (int i = 0; i < %d; i++) "
+                   "/* from out */\n        qdd[i] = out[i];\n", ks->nqdd,
+                ks->nqdd);
     if (p->nchunk > 1) {
         for (int c = 0; c < p->nchunk; c++)
             fprintf(f, "    %s_%d(q, qd, p, out, w);\n", name, c);
     } else {
-        put_unused(f, (p->nchunk ? used[0] : 0) |
-                          (crb ? USE_OUT | USE_W : 0));
+        unsigned u = (p->nchunk ? used[0] : 0) |
+                     (crb ? USE_OUT | USE_W : 0) |
+                     (ks->nqdd > 0 ? USE_OUT : 0);
+        put_unused(f, u);
         if (p->nchunk)
             fputs(body[0].text, f);
     }
@@ -323,7 +347,7 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
 {
     int crb = k == FM_MASS && use_crb(d, expanded);
     kspec ks = {fm_quantity_name[k], quantity_doc[k], d->nout[k], d->out[k],
-                d->nout[k], NULL, crb};
+                d->nout[k], NULL, crb, 0};
     fm_ex *ex = NULL;
     int *map = NULL;
     if (crb) {
@@ -377,11 +401,23 @@ static int put_mass_h(FILE *f, const fm_dyn *d, const char *prefix,
         map[nm + i] = ~(d->nout[FM_MASS] + i);
     kspec ks = {"mass_h", "M(q) then h(q,qd) in one call: out = [M "
                 "(ndof x ndof, row-major) | h (ndof)]",
-                d->nout[FM_MASS] + nh, ex, nm + nh, map, crb};
+                d->nout[FM_MASS] + nh, ex, nm + nh, map, crb, 0};
     int rc = put_kernel(f, d, &ks, prefix, max_stmts, st, err);
     free(ex);
     free(map);
     return rc;
+}
+
+// the inverse dynamics, out = M qdd + h - F_gravity (qdd in out on entry)
+static int put_inverse(FILE *f, const fm_dyn *d, const char *prefix,
+                       int max_stmts, fn_stats *st, fm_error *err)
+{
+    if (!d->inv) // a hand-made fm_dyn without it (fm_dyn_build has it)
+        return FM_OK;
+    kspec ks = {"inverse", "the inverse dynamics M(q) qdd + h(q,qd) - "
+                "F_gravity(q) by Newton-Euler; out holds qdd on entry",
+                d->ndof, d->inv, d->ndof, NULL, 0, d->ndof};
+    return put_kernel(f, d, &ks, prefix, max_stmts, st, err);
 }
 
 //---- file header ----
@@ -468,7 +504,8 @@ static void put_limit_table(FILE *f, const fm_topo *t, const char *prefix)
 // the comment that opens both files: model, DOFs, parameters, op counts
 static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
                        const char *prefix, const char *file,
-                       const fn_stats *st, const fn_stats *fused, int nwork)
+                       const fn_stats *st, const fn_stats *fused,
+                       const fn_stats *inv, int nwork)
 {
     fprintf(f, "/* %s: dynamics of the robot model \"%s\", kernels %s_*\n",
             file, t ? t->name : prefix, prefix);
@@ -524,6 +561,10 @@ static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
             d->nout[FM_MASS] + d->nout[FM_H], fused->nstmt, fused->nchunk,
             fused->ops.add, fused->ops.mul, fused->ops.div, fused->ops.trig,
             fused->ops.other);
+    if (d->inv)
+        fprintf(f, " * %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n",
+                "inverse", d->ndof, inv->nstmt, inv->nchunk, inv->ops.add,
+                inv->ops.mul, inv->ops.div, inv->ops.trig, inv->ops.other);
     fputs(" */", f);
 }
 
@@ -757,9 +798,11 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
             free(mb_close(&body));
             return FM_FAIL;
         }
-    fn_stats fused;
+    fn_stats fused, inv;
     memset(&fused, 0, sizeof fused);
-    if (put_mass_h(bf, d, prefix, max_stmts, expanded, &fused, err)) {
+    memset(&inv, 0, sizeof inv);
+    if (put_mass_h(bf, d, prefix, max_stmts, expanded, &fused, err) ||
+        put_inverse(bf, d, prefix, max_stmts, &inv, err)) {
         free(mb_close(&body));
         return FM_FAIL;
     }
@@ -770,6 +813,11 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
     out->nchunk_mass_h = fused.nchunk;
     if (fused.nwork > out->nwork)
         out->nwork = fused.nwork;
+    out->ops_inverse = inv.ops;
+    out->nstmt_inverse = inv.nstmt;
+    out->nchunk_inverse = inv.nchunk;
+    if (inv.nwork > out->nwork)
+        out->nwork = inv.nwork;
     for (int k = 0; k < FM_NQUANT; k++) {
         out->nout[k] = d->nout[k];
         out->ops[k] = st[k].ops;
@@ -793,6 +841,8 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
                     d->nout[k]);
         fprintf(f, "#define %s_NOUT_mass_h %d\n", prefix,
                 d->nout[FM_MASS] + d->nout[FM_H]);
+        if (d->inv)
+            fprintf(f, "#define %s_NOUT_inverse %d\n", prefix, d->ndof);
         for (int i = 0; t && i < t->nparam; i++)
             fprintf(f, "#define %s_P_%s %d\n", prefix, t->param[i].name, i);
     }
@@ -806,6 +856,12 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
                    "is computed once */\nvoid %s_mass_h(const double *q, "
                    "const double *qd, const double *p,\n    double *out, "
                    "double *w);\n", prefix);
+        if (d->inv)
+            fprintf(f, "/* the inverse dynamics M(q) qdd + h(q,qd) - "
+                       "F_gravity(q) by Newton-Euler:\n   qdd in out on "
+                       "entry, tau in out on return */\nvoid %s_inverse("
+                       "const double *q, const double *qd, const double "
+                       "*p,\n    double *out, double *w);\n", prefix);
         put_data_decls(f, prefix);
         put_limit_decls(f, t, prefix);
     }
@@ -826,11 +882,11 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
         if (*g >= 'a' && *g <= 'z')
             *g -= 32;
     if (!rc && (f = mb_open(&hc)))
-        put_header(f, t, d, prefix, cname, st, &fused, out->nwork);
+        put_header(f, t, d, prefix, cname, st, &fused, &inv, out->nwork);
     if (!rc && !mb_close(&hc))
         rc = oom(err, prefix);
     if (!rc && (f = mb_open(&hh)))
-        put_header(f, t, d, prefix, hname, st, &fused, out->nwork);
+        put_header(f, t, d, prefix, hname, st, &fused, &inv, out->nwork);
     if (!rc && !mb_close(&hh))
         rc = oom(err, prefix);
 

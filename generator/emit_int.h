@@ -6,7 +6,8 @@
 #include <stdio.h>
 #include "generator/emit.h"
 
-enum { USE_Q = 1, USE_QD = 2, USE_P = 4, USE_OUT = 8, USE_W = 16 };
+enum { USE_Q = 1, USE_QD = 2, USE_P = 4, USE_OUT = 8, USE_W = 16,
+       USE_QDD = 32 };
 
 typedef struct stmt {
     fm_ex node;        /* the value computed (an output's root: unresolved) */
@@ -31,6 +32,8 @@ typedef struct plan {
     int nchunk, nwork;
     int max_stmts;            /* chunk c holds statements from c*max_stmts */
     int out_w;                /* output i goes to w[out_w + i]; -1: out[i] */
+    int qdd_w;                /* qdd[i] is read from w[qdd_w + i] (the
+                                 inverse dynamics); -1: qdd is refused   */
     const int *out_map;       /* NULL, or output i goes to out[~out_map[i]]
                                  where that is < 0, else to w[out_w +
                                  out_map[i]] (out[out_map[i]] without
@@ -47,9 +50,12 @@ typedef struct plan {
     int oom;                  /* an allocation failed (sticky)           */
 } plan;
 
-/* plan the function computing ex[0..n-1]; NULL and err on failure */
+/* plan the function computing ex[0..n-1]; NULL and err on failure.
+ * take_qdd: the expressions may read qdd, which the function then reads
+ * from w after its own slots (p->qdd_w = p->nwork) */
 plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
-                      int max_stmts, const char *what, fm_error *err);
+                      int max_stmts, int take_qdd, const char *what,
+                      fm_error *err);
 void emit_plan_free(plan *p);
 /* print statement s; label names an output entry (NULL: "out[i]");
  * adds to p->ops and p->used */

@@ -23,7 +23,10 @@ stock:
   # the model's pose 'milling'
   placement: {position: [0, -50, 2], rpy: [0, 0, 0]}
 path:
-  start: [0, -8, -2]
+  # 15 mm of approach before the tool touches the block (y = -5): the
+  # start's feed ramp has died out in the servo and the structure by the
+  # entry, so the entry transient is the cut's alone (docs/results.md)
+  start: [0, -20, -2]
   moves:
     - to: [0, 108, -2]
 simulation:
@@ -40,3 +43,15 @@ controller:
   drive: prescribed
 integrator:
   accel: 2000        # mm/s^2: the feed ramps up and down at each corner
+  # 1e-5 m/s (rad/s) instead of the library's 1e-6: a velocity error of
+  # atol_v over a 1 deg step (15 us) moves a position by 1.5e-10, below
+  # atol_q; measured against rtol 1e-8 runs, the deviation agrees to
+  # 0.1 um as at 1e-6, with 20% fewer IDA steps on the TX200
+  # (docs/simulation.md, "Tolerances")
+  atol_v: 1e-5
+compensation:
+  # gamma of eq. 8 is 10 within a tool radius of the entry and the exit:
+  # the mass springs back where the cut ends (3.56 Hz, zeta 0.447), and at
+  # weight 1 stage 4 left 108 um of it against 58 um at 10, for 202
+  # simulations instead of 187 (docs/compensation.md)
+  edge_weight: 10

@@ -66,15 +66,23 @@ typedef struct job {
     long nsteps;
 } job;
 
-static void job_load(job *j, const char *path, double y_end, double step)
+// y_end, step, atol_v: 0 for the job's own
+static void job_load(job *j, const char *path, double y_end, double step,
+                     double atol_v)
 {
     fm_error err = {0};
     if (fm_simjob_load(&j->sj, fm_test_src(path), &err))
         fail_msg("%s", err.msg);
-    if (y_end != 0)
+    // shortened: from 8 mm before the block (3 mm before the tool
+    // touches it) to y_end
+    if (y_end != 0) {
+        j->sj.job.path.start[1] = -8e-3;
         j->sj.job.path.move[0].to[1] = y_end;
+    }
     if (step != 0)
         j->sj.job.step = step * M_PI / 180;
+    if (atol_v != 0)
+        j->sj.atol_v = atol_v;
     j->m = fm_model_load(j->sj.model_file,
                          &(fm_load_opts){FM_BACKEND_TCC, NULL, 0}, &err);
     if (!j->m)
@@ -115,11 +123,11 @@ static int node_after(const fm_traj *tr, double t)
     return -1;
 }
 
-static void check_job(const char *path, double y_end, double step, long R,
-                      long kc)
+static void check_job(const char *path, double y_end, double step,
+                      double atol_v, long R, long kc)
 {
     job j = {0};
-    job_load(&j, path, y_end, step);
+    job_load(&j, path, y_end, step, atol_v);
     fm_error err = {0};
 
     // the job's nodes and one more on the curve at 60% of the pass, so
@@ -206,15 +214,17 @@ static double step_deg(double deg)
 static void test_toolmass(void **state)
 {
     (void)state;
-    check_job("tests/data/jobs/comp_toolmass_short.yaml", 0, step_deg(4),
+    check_job("tests/data/jobs/comp_toolmass_short.yaml", 0, step_deg(4), 0,
               500, getenv("FM_VALGRIND") ? 1000 : 4000);
 }
 
 static void test_planar(void **state)
 {
     (void)state;
-    // computed torque: the controller and the IK are in the checkpoint
-    check_job("jobs/planar2r-face.yaml", 10e-3, step_deg(4), 500,
+    // computed torque: the controller and the IK are in the checkpoint.
+    // The library's atol_v (1e-6), not the job's 1e-5: the restart's
+    // effect is bounded at that tolerance
+    check_job("jobs/planar2r-face.yaml", 10e-3, step_deg(4), 1e-6, 500,
               getenv("FM_VALGRIND") ? 1000 : 3000);
 }
 
@@ -223,7 +233,7 @@ static void test_not_at_restart(void **state)
 {
     (void)state;
     job j = {0};
-    job_load(&j, "tests/data/jobs/comp_toolmass_short.yaml", -4e-3, 0);
+    job_load(&j, "tests/data/jobs/comp_toolmass_short.yaml", -4e-3, 0, 0);
     fm_error err = {0};
     fm_simrun r;
     if (fm_simrun_init(&r, &j.sj, j.m, NULL, &err))

@@ -83,6 +83,15 @@ static void build_dyn(fm_dyn *d, uint64_t seed)
     for (int i = 0; i < NDOF; i++)
         for (int j = 0; j < i; j++)
             d->out[FM_MASS][i * NDOF + j] = d->out[FM_MASS][j * NDOF + i];
+    // the inverse dynamics reads qdd too: linear in it, as tau is
+    d->inv = calloc(NDOF, sizeof(fm_ex));
+    for (int i = 0; i < NDOF; i++) {
+        fm_ex e = common[(int)fm_test_rand(&s, 0, 8)];
+        for (int j = 0; j < NDOF; j++)
+            e = fm_ex_add(x, e, fm_ex_mul(x, fm_ex_var(x, FM_EX_QDD, j),
+                                          rand_expr(x, &s, 3)));
+        d->inv[i] = e;
+    }
 }
 
 //---- libtcc ----
@@ -120,6 +129,18 @@ static TCCState *compile(const char *src, const char *prefix,
         memcpy(&fn[k], &p, sizeof p);
     }
     return s;
+}
+
+// the inverse dynamics kernel of a compiled build_dyn
+static fm_kernel inverse_of(TCCState *s, const char *prefix)
+{
+    char name[128];
+    snprintf(name, sizeof name, "%s_inverse", prefix);
+    void *p = tcc_get_symbol(s, name);
+    assert_non_null(p);
+    fm_kernel k;
+    memcpy(&k, &p, sizeof p);
+    return k;
 }
 
 // every kernel at one state, into out[k] (k-th block of 64 doubles)
@@ -168,6 +189,21 @@ static void check_against_eval(int max_stmts)
                 assert_true(got[k][i] == want[i]); // the same arithmetic
             assert_true(isnan(got[k][d.nout[k]])); // and nothing beyond
         }
+        // the inverse dynamics: qdd in out, tau back in out, stale w
+        double qdd[NDOF], tau[NDOF + 1], want[NDOF];
+        double *w = malloc((c.nwork + 1) * sizeof *w);
+        assert_non_null(w);
+        for (int i = 0; i <= c.nwork; i++)
+            w[i] = NAN;
+        for (int i = 0; i < NDOF; i++)
+            tau[i] = qdd[i] = fm_test_rand(&rs, -5, 5);
+        tau[NDOF] = NAN;
+        inverse_of(s, "tm")(q, qd, p, tau, w);
+        fm_ex_eval_many(d.pool, d.inv, NDOF, q, qd, qdd, p, want);
+        for (int i = 0; i < NDOF; i++)
+            assert_true(tau[i] == want[i]);
+        assert_true(isnan(tau[NDOF]));
+        free(w);
     }
     tcc_delete(s);
     fm_code_free(&c);

@@ -52,6 +52,13 @@ void fm_ctrl_torque(fm_ctrl *c, const double *qt, const double *qdt,
     int n = k->ndof;
     double *Mh = c->buf, *h = Mh + n * n, *Fg = h + n, *a = Fg + n;
     double *w = a + n;
+    if (!Mr) { // the inverse dynamics alone, in O(n)
+        for (int i = 0; i < n; i++)
+            u[i] = qddt[i] + c->kd[i] * (qdt[i] - qda[i]) +
+                   c->kp[i] * (qt[i] - qa[i]);
+        k->inverse(qa, qda, c->p, u, w);
+        return;
+    }
     k->mass_h(qa, qda, c->p, Mh, w);
     k->fn[FM_F_GRAVITY](qa, NULL, c->p, Fg, w);
     for (int i = 0; i < n; i++)

@@ -42,7 +42,7 @@ struct fm_sim {
     int *act;              /* na: plant DOF of actuated DOF i            */
     int *pres;             /* n: 1 if the DOF is prescribed              */
     double *q, *v, *a;     /* n: assembled full vectors                  */
-    double *Mh, *Fg, *Fs, *G; /* M|h (n n + n), forces (n)               */
+    double *Mh, *tau, *Fs, *G; /* M (n n + n); M a + h - F_g, forces (n) */
     double *Q, *Q0, *Q1;   /* n: the applied wrench's generalized force,
                               that of the last two accepted steps        */
     double *Ks, *Ds;       /* n n: -dF_spring/dq, -dF_spring/dqd         */
@@ -156,19 +156,21 @@ static void assemble(fm_sim *s, const double *y, const double *yp)
     }
 }
 
-// r_v = (M a + h - G)_f at the assembled state; the dynamics' share of
-// the time goes to secs_dyn
+// r_v = (M a + h - F_gravity - G)_f at the assembled state, G the
+// springs, the cut and the motors; M a + h - F_gravity by the generated
+// Newton-Euler kernel (O(n): M is formed only for the Newton matrix).
+// The dynamics' share of the time goes to secs_dyn
 static void dyn_residual(fm_sim *s, double *rv)
 {
     int n = s->n;
     double t0 = fm_now();
     const double *p = s->c.param;
-    s->k->mass_h(s->q, s->v, p, s->Mh, s->work);
-    s->k->fn[FM_F_GRAVITY](s->q, NULL, p, s->Fg, s->work);
+    double *tau = s->tau;
+    memcpy(tau, s->a, n * sizeof *tau);
+    s->k->inverse(s->q, s->v, p, tau, s->work);
     s->k->fn[FM_F_SPRING](s->q, s->v, p, s->Fs, s->work);
-    const double *M = s->Mh, *h = s->Mh + n * n;
     for (int i = 0; i < n; i++)
-        s->G[i] = s->Fg[i] + s->Fs[i] + s->Q[i];
+        s->G[i] = s->Fs[i] + s->Q[i];
 
     if (s->c.drive == FM_DRIVE_TORQUE) {
         if (s->c.period <= 0)
@@ -178,11 +180,7 @@ static void dyn_residual(fm_sim *s, double *rv)
     }
     for (int i = 0; i < s->nf; i++) {
         int d = s->free_dof[i];
-        const double *Mrow = M + d * n;
-        double acc = h[d] - s->G[d];
-        for (int j = 0; j < n; j++)
-            acc += Mrow[j] * s->a[j];
-        rv[i] = acc;
+        rv[i] = tau[d] - s->G[d];
     }
     s->st.secs_dyn += fm_now() - t0;
 }
@@ -516,7 +514,7 @@ static int allocate(fm_sim *s)
     s->v = b, b += n;
     s->a = b, b += n;
     s->Mh = b, b += n * n + n;
-    s->Fg = b, b += n;
+    s->tau = b, b += n;
     s->Fs = b, b += n;
     s->G = b, b += n;
     s->Q = b, b += n;
@@ -562,9 +560,10 @@ static int check_cfg(const fm_sim_cfg *c, fm_error *err)
                      "target and initial guess are required");
         return FM_BADINPUT;
     }
-    if (!m->flex.mass_h || !m->rigid.mass_h) {
+    if (!m->flex.mass_h || !m->rigid.mass_h || !m->flex.inverse ||
+        !m->rigid.inverse) {
         fm_error_set(err, FM_BADINPUT, "simulation: the model's code has "
-                     "no fused mass_h kernel: regenerate it");
+                     "no mass_h or inverse kernel: regenerate it");
         return FM_BADINPUT;
     }
     if (m->nact < 1 || m->nact > FM_SIM_MAXACT) {
