@@ -136,6 +136,11 @@ typedef struct fm_kernels {
      * integrator and a computed-torque controller need) */
     fm_kernel inverse;
     fm_ops inverse_ops;
+    /* PREFIX_forward: qdd = M^-1 (tau - h + F_gravity) in O(n) by the
+     * articulated-body algorithm, tau in out on entry and qdd on return;
+     * NULL for a model with mimic joints or a DOF that moves no mass */
+    fm_kernel forward;
+    fm_ops forward_ops;
 } fm_kernels;
 
 #ifdef __cplusplus

@@ -87,7 +87,7 @@
  *   q[39]  link40                     -3            3            2          100
  * parameters p[], with their defaults:
  *   (none)
- * bodies with mass: 40; work array: 1033 doubles
+ * bodies with mass: 40; work array: 1359 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
  * mass          1600   2305     12    7787    9305     0    78     0
@@ -100,6 +100,7 @@
  * com            120    902      5    1490    1937     0    80     0
  * mass_h        1640   3697     19   11131   13949     0    78     0
  * inverse         40   1567      8    3483    4832     0    80     0
+ * forward         40   5987     30    9247   12934    39    80     0
  */
 #ifndef CHAIN40_RIGID_H
 #define CHAIN40_RIGID_H
@@ -114,7 +115,7 @@ extern "C" {
  * NAME writes chain40_rigid_NOUT_NAME values */
 #define chain40_rigid_NDOF 40
 #define chain40_rigid_NBODY 40
-#define chain40_rigid_NWORK 1033
+#define chain40_rigid_NWORK 1359
 #define chain40_rigid_NPARAM 0
 #define chain40_rigid_NACT 40
 #define chain40_rigid_NOUT_mass 1600
@@ -127,6 +128,7 @@ extern "C" {
 #define chain40_rigid_NOUT_com 120
 #define chain40_rigid_NOUT_mass_h 1640
 #define chain40_rigid_NOUT_inverse 40
+#define chain40_rigid_NOUT_forward 40
 
 /* M(q), ndof x ndof, row-major, symmetric */
 void chain40_rigid_mass(const double *q, const double *qd, const double *p,
@@ -158,6 +160,10 @@ void chain40_rigid_mass_h(const double *q, const double *qd, const double *p,
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */
 void chain40_rigid_inverse(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the forward dynamics M(q)^-1 (tau - h(q,qd) + F_gravity(q)) by the
+   articulated-body algorithm: tau in out on entry, qdd in out on return */
+void chain40_rigid_forward(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the model's data, for programs that link this code: parameter defaults
  * (the model file's values) and names, chain40_rigid_NPARAM each; DOF names and

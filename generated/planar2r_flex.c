@@ -24,6 +24,7 @@
  * com              9     25      1      14      28     0     8     0
  * mass_h          20     80      1      77     107     0     6     0
  * inverse          4     20      1      20      25     0     4     0
+ * forward          4     31      1      29      49     1     4     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -548,5 +549,51 @@ void planar2r_flex_inverse(
     out[1] = fI1_3;
     out[2] = fI3_3 + 2*qdd[2];
     out[3] = fI3_3;
+}
+
+//---- forward ----
+
+/* forward: the forward dynamics M(q)^-1 (tau - h(q,qd) + F_gravity(q)) by the articulated-body algorithm; out holds tau on entry.
+ * 4 entries, 31 statements in 1 chunk; 29 add, 49 mul, 1 div, 4 trig, 0 other */
+void planar2r_flex_forward(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    double tau[4];
+    for (int i = 0; i < 4; i++) /* from out */
+        tau[i] = out[i];
+    (void)p;
+    (void)w;
+    const double C2 = cos(q[2]);
+    const double S2 = sin(q[2]);
+    const double C3 = cos(q[3]);
+    const double S3 = sin(q[3]);
+    const double wL1_z = qd[0] + qd[1];
+    const double wL3_z = wL1_z + qd[2] + qd[3];
+    const double t1 = wL3_z*wL3_z;
+    const double t2 = wL1_z*wL1_z;
+    const double aL2_y = S2*t2;
+    const double t3 = C3*C3;
+    const double t4 = S3*S3;
+    const double t5 = 18.084276238782692*t3 + 90*t4;
+    const double t6 = C2*t2;
+    const double t7 = C3*S3;
+    const double t8 = C2*(1.4982442450253606*(C3*tau[3]) - 48*(S3*t1) + (aL2_y*t5 - 71.91572376121731*(t6*t7)));
+    const double t9 = 18.084276238782692*t4 + 90*t3;
+    const double t10 = S2*(71.91572376121731*(aL2_y*t7) - t6*t9 - (1.4982442450253606*(S3*tau[3]) + 48*(C3*t1)));
+    const double t11 = tau[3] + (t8 + t10);
+    const double u1 = tau[1] - t11;
+    const double D1 = 33.395833333333336 + (C2*(71.91572376121731*(S2*t7) + C2*t5) + S2*(71.91572376121731*(C2*t7) + S2*t9));
+    const double t12 = 1/D1;
+    const double u0 = tau[0] - (t11 + u1*(D1*t12));
+    const double qdd0 = 0.2*u0;
+    out[0] = qdd0;
+    const double qdd1 = t12*(u1 - 0.2*(D1*u0));
+    out[1] = qdd1;
+    const double qdd2 = 0.5*(tau[2] - tau[3]);
+    out[2] = qdd2;
+    const double dwA1_z = qdd0 + qdd1;
+    const double t13 = 48*(C3*(aL2_y + C2*dwA1_z) - S3*(S2*dwA1_z - t6)) + 32.03750000000001*(dwA1_z + qdd2);
+    out[3] = 0.031213421771361678*(tau[3] - t13);
 }
 

@@ -24,6 +24,7 @@
  * com              9     25      1      14      28     0     8     0
  * mass_h          20     80      1      77     107     0     6     0
  * inverse          4     20      1      20      25     0     4     0
+ * forward          4     31      1      29      49     1     4     0
  */
 #ifndef PLANAR2R_FLEX_H
 #define PLANAR2R_FLEX_H
@@ -51,6 +52,7 @@ extern "C" {
 #define planar2r_flex_NOUT_com 9
 #define planar2r_flex_NOUT_mass_h 20
 #define planar2r_flex_NOUT_inverse 4
+#define planar2r_flex_NOUT_forward 4
 #define planar2r_flex_P_k_s1_t 0
 #define planar2r_flex_P_d_s1_t 1
 #define planar2r_flex_P_k_s2_t 2
@@ -86,6 +88,10 @@ void planar2r_flex_mass_h(const double *q, const double *qd, const double *p,
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */
 void planar2r_flex_inverse(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the forward dynamics M(q)^-1 (tau - h(q,qd) + F_gravity(q)) by the
+   articulated-body algorithm: tau in out on entry, qdd in out on return */
+void planar2r_flex_forward(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the model's data, for programs that link this code: parameter defaults
  * (the model file's values) and names, planar2r_flex_NPARAM each; DOF names and

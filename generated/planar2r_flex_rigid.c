@@ -22,6 +22,7 @@
  * com              9     17      1       6      14     0     4     0
  * mass_h           6     36      1      28      37     0     2     0
  * inverse          2     10      1      12      17     0     2     0
+ * forward          2      9      1      13      22     1     2     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -394,5 +395,29 @@ void planar2r_flex_rigid_inverse(
     const double t2 = C1*(90*aI1_y + 48*dwI1_z) + S1*(90*(S1*qdd[0] - C1*t1) - 48*(wL1_z*wL1_z));
     out[0] = 33.395833333333336*qdd[0] + (fI1_3 + t2) + 5*qdd[0];
     out[1] = fI1_3 + 2*qdd[1];
+}
+
+//---- forward ----
+
+/* forward: the forward dynamics M(q)^-1 (tau - h(q,qd) + F_gravity(q)) by the articulated-body algorithm; out holds tau on entry.
+ * 2 entries, 9 statements in 1 chunk; 13 add, 22 mul, 1 div, 2 trig, 0 other */
+void planar2r_flex_rigid_forward(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    double tau[2];
+    for (int i = 0; i < 2; i++) /* from out */
+        tau[i] = out[i];
+    (void)p;
+    (void)w;
+    const double C1 = cos(q[1]);
+    const double S1 = sin(q[1]);
+    const double t1 = qd[0]*qd[0];
+    const double aL1_y = S1*t1;
+    const double wL1_z = qd[0] + qd[1];
+    const double t2 = 2.8204186558942297*aL1_y + 0.9412412780022035*tau[1] + (C1*(22.309952258538388*aL1_y + 1.4102093279471168*tau[1]) - S1*(90*(C1*t1) + 48*(wL1_z*wL1_z)));
+    const double qdd0 = 1/(40.27831588933775 + (22.309952258538388*(C1*C1) + 90*(S1*S1) + 5.640837311788459*C1))*(tau[0] - t2);
+    out[0] = qdd0;
+    out[1] = 0.029379360998898266*(tau[1] - (48*(aL1_y + C1*qdd0) + 32.03750000000001*qdd0));
 }
 

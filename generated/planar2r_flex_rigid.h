@@ -22,6 +22,7 @@
  * com              9     17      1       6      14     0     4     0
  * mass_h           6     36      1      28      37     0     2     0
  * inverse          2     10      1      12      17     0     2     0
+ * forward          2      9      1      13      22     1     2     0
  */
 #ifndef PLANAR2R_FLEX_RIGID_H
 #define PLANAR2R_FLEX_RIGID_H
@@ -49,6 +50,7 @@ extern "C" {
 #define planar2r_flex_rigid_NOUT_com 9
 #define planar2r_flex_rigid_NOUT_mass_h 6
 #define planar2r_flex_rigid_NOUT_inverse 2
+#define planar2r_flex_rigid_NOUT_forward 2
 #define planar2r_flex_rigid_P_k_s1_t 0
 #define planar2r_flex_rigid_P_d_s1_t 1
 #define planar2r_flex_rigid_P_k_s2_t 2
@@ -84,6 +86,10 @@ void planar2r_flex_rigid_mass_h(const double *q, const double *qd, const double 
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */
 void planar2r_flex_rigid_inverse(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the forward dynamics M(q)^-1 (tau - h(q,qd) + F_gravity(q)) by the
+   articulated-body algorithm: tau in out on entry, qdd in out on return */
+void planar2r_flex_rigid_forward(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the model's data, for programs that link this code: parameter defaults
  * (the model file's values) and names, planar2r_flex_rigid_NPARAM each; DOF names and

@@ -24,6 +24,7 @@
  * com              9      9      1       2       0     0     0     0
  * mass_h          20     54      1      52      65     0     0     0
  * inverse          4      7      1       5       4     0     0     0
+ * forward          4      6      1       4       6     0     0     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -411,5 +412,28 @@ void toolmass_inverse(
     out[1] = 50*qdd[1] + fI3_6;
     out[2] = fI3_5;
     out[3] = fI3_6;
+}
+
+//---- forward ----
+
+/* forward: the forward dynamics M(q)^-1 (tau - h(q,qd) + F_gravity(q)) by the articulated-body algorithm; out holds tau on entry.
+ * 4 entries, 6 statements in 1 chunk; 4 add, 6 mul, 0 div, 0 trig, 0 other */
+void toolmass_forward(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    double tau[4];
+    for (int i = 0; i < 4; i++) /* from out */
+        tau[i] = out[i];
+    (void)q;
+    (void)qd;
+    (void)p;
+    (void)w;
+    const double u0 = tau[0] - tau[2];
+    out[0] = 0.01*u0;
+    const double u1 = tau[1] - tau[3];
+    out[1] = 0.02*u1;
+    out[2] = 0.005*(tau[2] - 2*u0);
+    out[3] = 0.005*(tau[3] - 4*u1);
 }
 

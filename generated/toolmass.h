@@ -24,6 +24,7 @@
  * com              9      9      1       2       0     0     0     0
  * mass_h          20     54      1      52      65     0     0     0
  * inverse          4      7      1       5       4     0     0     0
+ * forward          4      6      1       4       6     0     0     0
  */
 #ifndef TOOLMASS_H
 #define TOOLMASS_H
@@ -51,6 +52,7 @@ extern "C" {
 #define toolmass_NOUT_com 9
 #define toolmass_NOUT_mass_h 20
 #define toolmass_NOUT_inverse 4
+#define toolmass_NOUT_forward 4
 #define toolmass_P_k_tool_x 0
 #define toolmass_P_d_tool_x 1
 #define toolmass_P_k_tool_y 2
@@ -86,6 +88,10 @@ void toolmass_mass_h(const double *q, const double *qd, const double *p,
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */
 void toolmass_inverse(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the forward dynamics M(q)^-1 (tau - h(q,qd) + F_gravity(q)) by the
+   articulated-body algorithm: tau in out on entry, qdd in out on return */
+void toolmass_forward(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the model's data, for programs that link this code: parameter defaults
  * (the model file's values) and names, toolmass_NPARAM each; DOF names and

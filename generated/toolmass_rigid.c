@@ -22,6 +22,7 @@
  * com              9      9      1       0       0     0     0     0
  * mass_h           6     26      1      15      20     0     0     0
  * inverse          2      2      1       0       2     0     0     0
+ * forward          2      2      1       0       2     0     0     0
  */
 
 /* Self-contained: only <math.h>.  Every kernel has the signature
@@ -335,5 +336,24 @@ void toolmass_rigid_inverse(
     (void)w;
     out[0] = 300*qdd[0];
     out[1] = 250*qdd[1];
+}
+
+//---- forward ----
+
+/* forward: the forward dynamics M(q)^-1 (tau - h(q,qd) + F_gravity(q)) by the articulated-body algorithm; out holds tau on entry.
+ * 2 entries, 2 statements in 1 chunk; 0 add, 2 mul, 0 div, 0 trig, 0 other */
+void toolmass_rigid_forward(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    double tau[2];
+    for (int i = 0; i < 2; i++) /* from out */
+        tau[i] = out[i];
+    (void)q;
+    (void)qd;
+    (void)p;
+    (void)w;
+    out[0] = 0.0033333333333333335*tau[0];
+    out[1] = 0.004*tau[1];
 }
 

@@ -22,6 +22,7 @@
  * com              9      9      1       0       0     0     0     0
  * mass_h           6     26      1      15      20     0     0     0
  * inverse          2      2      1       0       2     0     0     0
+ * forward          2      2      1       0       2     0     0     0
  */
 #ifndef TOOLMASS_RIGID_H
 #define TOOLMASS_RIGID_H
@@ -49,6 +50,7 @@ extern "C" {
 #define toolmass_rigid_NOUT_com 9
 #define toolmass_rigid_NOUT_mass_h 6
 #define toolmass_rigid_NOUT_inverse 2
+#define toolmass_rigid_NOUT_forward 2
 #define toolmass_rigid_P_k_tool_x 0
 #define toolmass_rigid_P_d_tool_x 1
 #define toolmass_rigid_P_k_tool_y 2
@@ -84,6 +86,10 @@ void toolmass_rigid_mass_h(const double *q, const double *qd, const double *p,
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */
 void toolmass_rigid_inverse(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the forward dynamics M(q)^-1 (tau - h(q,qd) + F_gravity(q)) by the
+   articulated-body algorithm: tau in out on entry, qdd in out on return */
+void toolmass_rigid_forward(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the model's data, for programs that link this code: parameter defaults
  * (the model file's values) and names, toolmass_rigid_NPARAM each; DOF names and

@@ -125,6 +125,7 @@
  * com             45    403      3     340     581     0    80     0
  * mass_h        1640   1793      9    6194    8052     0    78     0
  * inverse         40    667      4     854    1223     0    76     0
+ * forward         40   2197     11    2785    4223    33    76     0
  */
 #ifndef TX200_H
 #define TX200_H
@@ -152,6 +153,7 @@ extern "C" {
 #define tx200_NOUT_com 45
 #define tx200_NOUT_mass_h 1640
 #define tx200_NOUT_inverse 40
+#define tx200_NOUT_forward 40
 #define tx200_P_spindle_mass 0
 #define tx200_P_k_link1_z 1
 #define tx200_P_d_link1_z 2
@@ -252,6 +254,10 @@ void tx200_mass_h(const double *q, const double *qd, const double *p,
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */
 void tx200_inverse(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the forward dynamics M(q)^-1 (tau - h(q,qd) + F_gravity(q)) by the
+   articulated-body algorithm: tau in out on entry, qdd in out on return */
+void tx200_forward(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the model's data, for programs that link this code: parameter defaults
  * (the model file's values) and names, tx200_NPARAM each; DOF names and

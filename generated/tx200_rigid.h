@@ -78,7 +78,7 @@
  *   p[66]	d_link6_x        = 450 (damping)
  *   p[67]	k_link6_y        = 450000 (stiffness)
  *   p[68]	d_link6_y        = 450 (damping)
- * bodies with mass: 15; work array: 112 doubles
+ * bodies with mass: 15; work array: 140 doubles
  *
  * function   entries  stmts chunks     add     mul   div  trig other
  * mass            36    168      1     277     344     0     8     0
@@ -91,6 +91,7 @@
  * com             45     83      1      57      79     0    10     0
  * mass_h          42    257      2     407     549     0    10     0
  * inverse          6    105      1     159     228     0    10     0
+ * forward          6    324      2     457     634     5    10     0
  */
 #ifndef TX200_RIGID_H
 #define TX200_RIGID_H
@@ -105,7 +106,7 @@ extern "C" {
  * NAME writes tx200_rigid_NOUT_NAME values */
 #define tx200_rigid_NDOF 6
 #define tx200_rigid_NBODY 15
-#define tx200_rigid_NWORK 112
+#define tx200_rigid_NWORK 140
 #define tx200_rigid_NPARAM 69
 #define tx200_rigid_NACT 6
 #define tx200_rigid_NOUT_mass 36
@@ -118,6 +119,7 @@ extern "C" {
 #define tx200_rigid_NOUT_com 45
 #define tx200_rigid_NOUT_mass_h 42
 #define tx200_rigid_NOUT_inverse 6
+#define tx200_rigid_NOUT_forward 6
 #define tx200_rigid_P_spindle_mass 0
 #define tx200_rigid_P_k_link1_z 1
 #define tx200_rigid_P_d_link1_z 2
@@ -218,6 +220,10 @@ void tx200_rigid_mass_h(const double *q, const double *qd, const double *p,
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */
 void tx200_rigid_inverse(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the forward dynamics M(q)^-1 (tau - h(q,qd) + F_gravity(q)) by the
+   articulated-body algorithm: tau in out on entry, qdd in out on return */
+void tx200_rigid_forward(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the model's data, for programs that link this code: parameter defaults
  * (the model file's values) and names, tx200_rigid_NPARAM each; DOF names and

@@ -329,6 +329,7 @@ void fm_dyn_free(fm_dyn *d)
     for (int k = 0; k < FM_NQUANT; k++)
         free(d->out[k]);
     free(d->inv);
+    free(d->fwd);
     free(d->crb_S);
     free(d->crb_F);
     free(d->crb_parent);
@@ -415,9 +416,9 @@ int fm_dyn_build(const fm_topo *t, fm_dyn *d, fm_error *err)
         dyn_tcp(&b);
         springs(&b);
         // last, so that the other kernels' nodes keep their numbers
-        if (dyn_inverse(&b))
+        if (dyn_inverse(&b) || dyn_forward(&b))
             fm_error_set(err, rc = FM_FAIL, "out of memory building the "
-                         "inverse dynamics");
+                         "inverse and forward dynamics");
         // the pool's failure is sticky: one check covers every stage
         if (fm_ex_pool_error(b.x))
             fm_error_set(err, rc = FM_FAIL, "%s: %s", t->source,

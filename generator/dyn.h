@@ -5,7 +5,8 @@
  * expanding closed forms: kinematics body by body, composite rigid bodies
  * for M (O(n*depth)), Newton-Euler with qdd = 0 for h (O(n)), subtree sums
  * for gravity (O(n)), the acceleration recursion for Jdot*qd, and
- * Newton-Euler with qdd and gravity for the inverse dynamics (O(n)).
+ * Newton-Euler with qdd and gravity for the inverse dynamics (O(n)), the
+ * articulated-body algorithm for the forward dynamics (O(n)).
  */
 #ifndef FM_DYN_H
 #define FM_DYN_H
@@ -33,6 +34,10 @@ typedef struct fm_dyn {
      * Newton-Euler with qdd (FM_EX_QDD) and gravity as a base acceleration:
      * the same values as the sum of the quantities, in O(n) */
     fm_ex *inv;
+    /* the forward dynamics M^-1 (tau - h + F_gravity), ndof entries, by the
+     * articulated-body algorithm, tau as FM_EX_QDD; NULL for a model with
+     * mimic joints or a DOF that moves no mass */
+    fm_ex *fwd;
 } fm_dyn;
 
 /* variables: q = FM_EX_Q 0..ndof-1, qd = FM_EX_QD, parameters = FM_EX_P in

@@ -17,15 +17,8 @@
 
 //---- h in the DOF frames ----
 
-// the joint of DOF j: child frame = parent frame * (R, r), R = D Rz(q)
-typedef struct joint {
-    fm_ex R[9];         /* D Rz(q) (revolute) or D: once per joint, so
-                           that a dense D costs 15 flops per vector    */
-    fm_ex r[3];         /* origin of the child in the parent        */
-} joint;
-
 // the symbolic transform of DOF j's joint
-static void joint_of(dynb *b, int j, joint *J)
+void dyn_joint_of(dynb *b, int j, dyn_joint *J)
 {
     fm_expool *x = b->x;
     fm_ex q = dyn_angle(b, j), K[9];
@@ -47,7 +40,8 @@ static void joint_of(dynb *b, int j, joint *J)
 }
 
 // R^T u
-static void joint_rt(dynb *b, const joint *J, const fm_ex u[3], fm_ex out[3])
+void dyn_joint_rt(dynb *b, const dyn_joint *J, const fm_ex u[3],
+                  fm_ex out[3])
 {
     fm_ex r[3];
     for (int i = 0; i < 3; i++) {
@@ -58,17 +52,19 @@ static void joint_rt(dynb *b, const joint *J, const fm_ex u[3], fm_ex out[3])
 }
 
 // R u
-static void joint_r(dynb *b, const joint *J, const fm_ex u[3], fm_ex out[3])
+void dyn_joint_r(dynb *b, const dyn_joint *J, const fm_ex u[3],
+                 fm_ex out[3])
 {
     dv_rot(b, J->R, u, out);
 }
 
 // a child-frame force in the parent frame: [R n + r x R f ; R f]
-static void force_out(dynb *b, const joint *J, const dyn_sv *f, dyn_sv *out)
+void dyn_force_out(dynb *b, const dyn_joint *J, const dyn_sv *f,
+                   dyn_sv *out)
 {
     fm_ex rf[3], rn[3], t[3];
-    joint_r(b, J, f->l, rf);
-    joint_r(b, J, f->a, rn);
+    dyn_joint_r(b, J, f->l, rf);
+    dyn_joint_r(b, J, f->a, rn);
     dv_cross(b, J->r, rf, t);
     dv_add(b, rn, t, out->a);
     memcpy(out->l, rf, sizeof rf);
@@ -103,7 +99,7 @@ static void tcp_accel(dynb *b, const dyn_sv *w, const dyn_sv *a)
 }
 
 // the planar part of u x (e_z s): (u_y s, -u_x s, 0)
-static void cross_ez(dynb *b, const fm_ex u[3], fm_ex s, fm_ex out[3])
+void dyn_cross_ez(dynb *b, const fm_ex u[3], fm_ex s, fm_ex out[3])
 {
     out[0] = fm_ex_mul(b->x, u[1], s);
     out[1] = fm_ex_neg(b->x, fm_ex_mul(b->x, u[0], s));
@@ -138,7 +134,7 @@ static int newton_euler(dynb *b, int inverse)
     const char *const *nm = names[inverse != 0];
     dyn_sv *w = calloc(n + 1, sizeof *w), *a = calloc(n + 1, sizeof *a),
            *fc = calloc(n + 1, sizeof *fc);
-    joint *J = calloc(n + 1, sizeof *J);
+    dyn_joint *J = calloc(n + 1, sizeof *J);
     if (!w || !a || !fc || !J) {
         free(w);
         free(a);
@@ -152,7 +148,7 @@ static int newton_euler(dynb *b, int inverse)
     for (int j = 0; j < n; j++) {
         int rev = b->t->body[b->body[j]].joint == FM_JOINT_REVOLUTE;
         fm_ex qd = dyn_rate(b, j), t[3], u[3];
-        joint_of(b, j, &J[j]);
+        dyn_joint_of(b, j, &J[j]);
         int p = b->pd[j];
         memcpy(w[j].a, z3, sizeof z3);
         memcpy(a[j].a, z3, sizeof z3);
@@ -164,18 +160,18 @@ static int newton_euler(dynb *b, int inverse)
             dv_cross(b, a[p].a, J[j].r, t);
             dv_add(b, t, u, t);
             dv_add(b, a[p].l, t, t);
-            joint_rt(b, &J[j], t, a[j].l);
-            joint_rt(b, &J[j], w[p].a, w[j].a);
-            joint_rt(b, &J[j], a[p].a, a[j].a);
+            dyn_joint_rt(b, &J[j], t, a[j].l);
+            dyn_joint_rt(b, &J[j], w[p].a, w[j].a);
+            dyn_joint_rt(b, &J[j], a[p].a, a[j].a);
         } else if (inverse) {
             // gravity as the base accelerating upwards (-g), in the world
             double g[3];
             for (int k = 0; k < 3; k++)
                 g[k] = -b->t->gravity[k];
             dv_const(b, g, u);
-            joint_rt(b, &J[j], u, a[j].l);
+            dyn_joint_rt(b, &J[j], u, a[j].l);
         }
-        cross_ez(b, w[j].a, qd, t);
+        dyn_cross_ez(b, w[j].a, qd, t);
         if (rev) {
             dv_add(b, a[j].a, t, a[j].a);   // w_p x z qd
             w[j].a[2] = fm_ex_add(x, w[j].a[2], qd);
@@ -231,7 +227,7 @@ static int newton_euler(dynb *b, int inverse)
         int p = b->pd[j];
         if (p >= 0) {
             dyn_sv t;
-            force_out(b, &J[j], &fc[j], &t);
+            dyn_force_out(b, &J[j], &fc[j], &t);
             dv_sadd(b, &fc[p], &t, &fc[p]);
         }
     }

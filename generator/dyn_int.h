@@ -147,5 +147,28 @@ void dyn_mass(dynb *b);                        /* dyn_mass.c: M, F_grav */
 /* dyn_bias.c: h, Jdqd; the inverse dynamics; FM_FAIL when out of memory */
 int dyn_bias(dynb *b);
 int dyn_inverse(dynb *b);
+/* dyn_aba.c: the forward dynamics (articulated bodies); FM_FAIL when out
+ * of memory; d->fwd stays NULL for a model with mimic joints */
+int dyn_forward(dynb *b);
+
+/* the joint of DOF j, for the recursions in DOF frames (dyn_bias.c):
+ * child frame = parent frame * (R, r) */
+typedef struct dyn_joint {
+    fm_ex R[9];         /* D Rz(q) (revolute) or D: once per joint, so
+                           that a dense D costs 15 flops per vector    */
+    fm_ex r[3];         /* origin of the child in the parent        */
+} dyn_joint;
+
+void dyn_joint_of(dynb *b, int j, dyn_joint *J);
+/* R^T u (parent to child coordinates) and R u */
+void dyn_joint_rt(dynb *b, const dyn_joint *J, const fm_ex u[3],
+                  fm_ex out[3]);
+void dyn_joint_r(dynb *b, const dyn_joint *J, const fm_ex u[3],
+                 fm_ex out[3]);
+/* a child-frame force in the parent frame: [R n + r x R f ; R f] */
+void dyn_force_out(dynb *b, const dyn_joint *J, const dyn_sv *f,
+                   dyn_sv *out);
+/* the planar part of u x (e_z s): (u_y s, -u_x s, 0) */
+void dyn_cross_ez(dynb *b, const fm_ex u[3], fm_ex s, fm_ex out[3]);
 
 #endif

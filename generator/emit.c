@@ -436,7 +436,7 @@ static void put_expr(plan *p, FILE *f, fm_ex e, int min)
         return;
     case FM_EX_QDD:
         p->used |= USE_QDD;
-        fprintf(f, "qdd[%d]", d->var);
+        fprintf(f, "%s[%d]", p->in_name, d->var);
         return;
     default:
         break;
@@ -629,6 +629,7 @@ plan *emit_plan_build(const fm_expool *x, const fm_ex *ex, int n,
     p->x = x;
     p->out_w = -1;
     p->qdd_w = -1;
+    p->in_name = "qdd";
     for (int k = 0; k < n; k++) {
         if (ex[k] < 0 || ex[k] >= fm_ex_count(x)) {
             fm_error_set(err, FM_FAIL, "emit: %s[%d] is not an expression",

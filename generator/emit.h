@@ -19,7 +19,10 @@
  * And PREFIX_inverse, the inverse dynamics tau = M(q) qdd + h(q,qd) -
  * F_gravity(q) by Newton-Euler (O(n), M never formed): qdd arrives in
  * out, which the function overwrites with tau.  The simulation's
- * residual and the controller need exactly this.
+ * residual and the controller need exactly this.  And PREFIX_forward,
+ * qdd = M^-1 (tau - h + F_gravity) by the articulated-body algorithm
+ * (O(n), M neither formed nor factored; tau in out on entry), for
+ * explicit integrators; not for models with mimic joints.
  */
 #ifndef FM_EMIT_H
 #define FM_EMIT_H
@@ -39,6 +42,10 @@ typedef struct fm_code {
     int nstmt_mass_h, nchunk_mass_h;
     fm_ops ops_inverse;           /* PREFIX_inverse: M qdd + h - F_gravity */
     int nstmt_inverse, nchunk_inverse;
+    int has_forward;              /* PREFIX_forward: qdd by articulated
+                                     bodies (none with mimic joints)       */
+    fm_ops ops_forward;
+    int nstmt_forward, nchunk_forward;
 } fm_code;
 
 typedef struct fm_emit_opts {

@@ -41,7 +41,8 @@ static void put_unused(FILE *f, unsigned used)
 static void put_qdd(FILE *f, const plan *p, unsigned used)
 {
     if (used & USE_QDD)
-        fprintf(f, "    const double *qdd = w + %d;\n", p->qdd_w);
+        fprintf(f, "    const double *%s = w + %d;\n", p->in_name,
+                p->qdd_w);
 }
 
 // the definition line of a kernel or one of its chunks
@@ -197,6 +198,7 @@ typedef struct kspec {
     int crb;            /* M's loop over S . F follows the chunks        */
     int nqdd;           /* > 0: the expressions read qdd[0..nqdd-1],
                            which arrive in out (the inverse dynamics)    */
+    const char *in_name; /* with nqdd: the input's name (NULL: "qdd")    */
 } kspec;
 
 // the crb form's S and F as 12 * ndof expressions, DOF by DOF from the tip
@@ -230,6 +232,8 @@ static int put_kernel(FILE *f, const fm_dyn *d, const kspec *ks,
     if (!p)
         return FM_FAIL;
     p->out_map = ks->map;
+    if (ks->in_name)
+        p->in_name = ks->in_name;
     if (crb)
         p->out_w = p->nwork;
     char name[FM_NAME_MAX + 48];
@@ -304,12 +308,13 @@ static int put_kernel(FILE *f, const fm_dyn *d, const kspec *ks,
     fputs("{\n", f);
     // qdd arrives in out, which the statements overwrite as they go
     if (qdd_in_w)
-        fprintf(f, "    for (int i = 0; i < %d; i++) /* qdd, from out */\n"
-                   "        w[%d + i] = out[i];\n", ks->nqdd, p->qdd_w);
+        fprintf(f, "    for (int i = 0; i < %d; i++) /* %s, from out */\n"
+                   "        w[%d + i] = out[i];\n", ks->nqdd, p->in_name,
+                p->qdd_w);
     else if (ks->nqdd > 0)
-        fprintf(f, "    double qdd[%d];\n    for (int i = 0; i < %d; i++) "
-                   "/* from out */\n        qdd[i] = out[i];\n", ks->nqdd,
-                ks->nqdd);
+        fprintf(f, "    double %s[%d];\n    for (int i = 0; i < %d; i++) "
+                   "/* from out */\n        %s[i] = out[i];\n", p->in_name,
+                ks->nqdd, ks->nqdd, p->in_name);
     if (p->nchunk > 1) {
         for (int c = 0; c < p->nchunk; c++)
             fprintf(f, "    %s_%d(q, qd, p, out, w);\n", name, c);
@@ -347,7 +352,7 @@ static int put_function(FILE *f, const fm_dyn *d, enum fm_quantity k,
 {
     int crb = k == FM_MASS && use_crb(d, expanded);
     kspec ks = {fm_quantity_name[k], quantity_doc[k], d->nout[k], d->out[k],
-                d->nout[k], NULL, crb, 0};
+                d->nout[k], NULL, crb, 0, NULL};
     fm_ex *ex = NULL;
     int *map = NULL;
     if (crb) {
@@ -401,7 +406,7 @@ static int put_mass_h(FILE *f, const fm_dyn *d, const char *prefix,
         map[nm + i] = ~(d->nout[FM_MASS] + i);
     kspec ks = {"mass_h", "M(q) then h(q,qd) in one call: out = [M "
                 "(ndof x ndof, row-major) | h (ndof)]",
-                d->nout[FM_MASS] + nh, ex, nm + nh, map, crb, 0};
+                d->nout[FM_MASS] + nh, ex, nm + nh, map, crb, 0, NULL};
     int rc = put_kernel(f, d, &ks, prefix, max_stmts, st, err);
     free(ex);
     free(map);
@@ -416,7 +421,21 @@ static int put_inverse(FILE *f, const fm_dyn *d, const char *prefix,
         return FM_OK;
     kspec ks = {"inverse", "the inverse dynamics M(q) qdd + h(q,qd) - "
                 "F_gravity(q) by Newton-Euler; out holds qdd on entry",
-                d->ndof, d->inv, d->ndof, NULL, 0, d->ndof};
+                d->ndof, d->inv, d->ndof, NULL, 0, d->ndof, "qdd"};
+    return put_kernel(f, d, &ks, prefix, max_stmts, st, err);
+}
+
+// the forward dynamics, out = M^-1 (tau - h + F_gravity) (tau in out on
+// entry), where the model has it
+static int put_forward(FILE *f, const fm_dyn *d, const char *prefix,
+                       int max_stmts, fn_stats *st, fm_error *err)
+{
+    if (!d->fwd)
+        return FM_OK;
+    kspec ks = {"forward", "the forward dynamics M(q)^-1 (tau - h(q,qd) + "
+                "F_gravity(q)) by the articulated-body algorithm; out holds "
+                "tau on entry",
+                d->ndof, d->fwd, d->ndof, NULL, 0, d->ndof, "tau"};
     return put_kernel(f, d, &ks, prefix, max_stmts, st, err);
 }
 
@@ -505,7 +524,7 @@ static void put_limit_table(FILE *f, const fm_topo *t, const char *prefix)
 static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
                        const char *prefix, const char *file,
                        const fn_stats *st, const fn_stats *fused,
-                       const fn_stats *inv, int nwork)
+                       const fn_stats *inv, const fn_stats *fwd, int nwork)
 {
     fprintf(f, "/* %s: dynamics of the robot model \"%s\", kernels %s_*\n",
             file, t ? t->name : prefix, prefix);
@@ -565,6 +584,10 @@ static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
         fprintf(f, " * %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n",
                 "inverse", d->ndof, inv->nstmt, inv->nchunk, inv->ops.add,
                 inv->ops.mul, inv->ops.div, inv->ops.trig, inv->ops.other);
+    if (d->fwd)
+        fprintf(f, " * %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n",
+                "forward", d->ndof, fwd->nstmt, fwd->nchunk, fwd->ops.add,
+                fwd->ops.mul, fwd->ops.div, fwd->ops.trig, fwd->ops.other);
     fputs(" */", f);
 }
 
@@ -798,11 +821,13 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
             free(mb_close(&body));
             return FM_FAIL;
         }
-    fn_stats fused, inv;
+    fn_stats fused, inv, fwd;
     memset(&fused, 0, sizeof fused);
     memset(&inv, 0, sizeof inv);
+    memset(&fwd, 0, sizeof fwd);
     if (put_mass_h(bf, d, prefix, max_stmts, expanded, &fused, err) ||
-        put_inverse(bf, d, prefix, max_stmts, &inv, err)) {
+        put_inverse(bf, d, prefix, max_stmts, &inv, err) ||
+        put_forward(bf, d, prefix, max_stmts, &fwd, err)) {
         free(mb_close(&body));
         return FM_FAIL;
     }
@@ -818,6 +843,12 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
     out->nchunk_inverse = inv.nchunk;
     if (inv.nwork > out->nwork)
         out->nwork = inv.nwork;
+    out->has_forward = d->fwd != NULL;
+    out->ops_forward = fwd.ops;
+    out->nstmt_forward = fwd.nstmt;
+    out->nchunk_forward = fwd.nchunk;
+    if (fwd.nwork > out->nwork)
+        out->nwork = fwd.nwork;
     for (int k = 0; k < FM_NQUANT; k++) {
         out->nout[k] = d->nout[k];
         out->ops[k] = st[k].ops;
@@ -843,6 +874,8 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
                 d->nout[FM_MASS] + d->nout[FM_H]);
         if (d->inv)
             fprintf(f, "#define %s_NOUT_inverse %d\n", prefix, d->ndof);
+        if (d->fwd)
+            fprintf(f, "#define %s_NOUT_forward %d\n", prefix, d->ndof);
         for (int i = 0; t && i < t->nparam; i++)
             fprintf(f, "#define %s_P_%s %d\n", prefix, t->param[i].name, i);
     }
@@ -862,6 +895,13 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
                        "entry, tau in out on return */\nvoid %s_inverse("
                        "const double *q, const double *qd, const double "
                        "*p,\n    double *out, double *w);\n", prefix);
+        if (d->fwd)
+            fprintf(f, "/* the forward dynamics M(q)^-1 (tau - h(q,qd) + "
+                       "F_gravity(q)) by the\n   articulated-body algorithm: "
+                       "tau in out on entry, qdd in out on return */\nvoid "
+                       "%s_forward(const double *q, const double *qd, "
+                       "const double *p,\n    double *out, double *w);\n",
+                    prefix);
         put_data_decls(f, prefix);
         put_limit_decls(f, t, prefix);
     }
@@ -882,11 +922,13 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
         if (*g >= 'a' && *g <= 'z')
             *g -= 32;
     if (!rc && (f = mb_open(&hc)))
-        put_header(f, t, d, prefix, cname, st, &fused, &inv, out->nwork);
+        put_header(f, t, d, prefix, cname, st, &fused, &inv, &fwd,
+                   out->nwork);
     if (!rc && !mb_close(&hc))
         rc = oom(err, prefix);
     if (!rc && (f = mb_open(&hh)))
-        put_header(f, t, d, prefix, hname, st, &fused, &inv, out->nwork);
+        put_header(f, t, d, prefix, hname, st, &fused, &inv, &fwd,
+                   out->nwork);
     if (!rc && !mb_close(&hh))
         rc = oom(err, prefix);
 

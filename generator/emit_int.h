@@ -34,6 +34,8 @@ typedef struct plan {
     int out_w;                /* output i goes to w[out_w + i]; -1: out[i] */
     int qdd_w;                /* qdd[i] is read from w[qdd_w + i] (the
                                  inverse dynamics); -1: qdd is refused   */
+    const char *in_name;      /* what the qdd leaves are called: "qdd",
+                                 or "tau" for the forward dynamics       */
     const int *out_map;       /* NULL, or output i goes to out[~out_map[i]]
                                  where that is < 0, else to w[out_w +
                                  out_map[i]] (out[out_map[i]] without

@@ -1,22 +1,25 @@
-/* test_inverse.c: PREFIX_inverse, the O(n) inverse dynamics by
- * Newton-Euler, against M qdd + h - F_gravity from the kernels of the
- * quantities, at random states (q, qd, qdd):
- *  - every shipped model, both variants, compiled by tcc, and the
- *    flexible planar arm by the system compiler;
- *  - imported URDFs with what the shipped models lack: a mimic joint
- *    and prismatic fingers (gripper.urdf), a geared pair (gear.urdf),
- *    a tree (tree.urdf);
- *  - stale values in w, and in out beyond the qdd it carries, do not
- *    leak into tau; qdd = 0 with gravity off gives h exactly as the
- *    other path's sum does (to rounding).
- * The two paths sum in different orders, so they agree to 1e-12 of the
- * largest term (|M qdd|, |h|, |F_gravity|), not bit for bit.
+/* test_inverse.c: the O(n) kernels of the dynamics, against what the
+ * kernels of the quantities give, at random states (q, qd, qdd or tau):
+ *  - PREFIX_inverse (Newton-Euler) against M qdd + h - F_gravity;
+ *  - PREFIX_forward (articulated bodies) against the Cholesky solve
+ *    M qdd = tau - h + F_gravity (LAPACK), and forward(inverse(qdd)) =
+ *    qdd;
+ * on every shipped model, both variants, compiled by tcc, and the
+ * flexible planar arm by the system compiler; on imported URDFs with what
+ * the shipped models lack: a mimic joint and prismatic fingers
+ * (gripper.urdf: no forward kernel, which a mimic couples), a geared pair
+ * (gear.urdf), a tree (tree.urdf); a tree with a singular M (no forward
+ * kernel either).  Stale values in w, and in out beyond
+ * the vector it carries, must not leak into the result.  The paths sum in
+ * different orders, so they agree to 1e-12 of the largest term (1e-10
+ * relative to M's conditioning for the solve), not bit for bit.
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/lapack.h"
 #include "fmtest.h"
 #include "generator/emit.h"
 #include "generator/topo.h"
@@ -26,7 +29,7 @@ enum { NSTATE = 8 };
 
 typedef struct kset {
     int ndof, nwork;
-    fm_kernel mass, h, grav, inverse;
+    fm_kernel mass, h, grav, inverse, forward;
 } kset;
 
 static double max_abs(const double *x, int n)
@@ -94,11 +97,74 @@ static kset model_kset(const fm_model *m, int rigid)
 {
     const fm_kernels *kn = rigid ? &m->rigid : &m->flex;
     kset k = {kn->ndof, kn->nwork, kn->fn[FM_MASS], kn->fn[FM_H],
-              kn->fn[FM_F_GRAVITY], kn->inverse};
+              kn->fn[FM_F_GRAVITY], kn->inverse, kn->forward};
     return k;
 }
 
-static void check_model(const char *path, enum fm_backend be)
+// forward against the Cholesky solve, and against inverse (round trip)
+static void check_forward(const kset *k, const double *p, const char *what)
+{
+    int n = k->ndof, one = 1, info = 0;
+    double *q = calloc(n + 1, sizeof *q), *qd = calloc(n + 1, sizeof *qd);
+    double *M = calloc(n * n + 1, sizeof *M), *h = calloc(n + 1, sizeof *h);
+    double *g = calloc(n + 1, sizeof *g), *tau = calloc(n + 1, sizeof *tau);
+    double *x = calloc(n + 1, sizeof *x), *y = calloc(n + 1, sizeof *y);
+    double *w = calloc(k->nwork + 1, sizeof *w);
+    assert_true(q && qd && M && h && g && tau && x && y && w);
+    assert_non_null(k->forward);
+    uint64_t rs = 0xab0000u + (uint64_t)n;
+    double worst = 0, worst_rt = 0;
+    for (int s = 0; s < NSTATE; s++) {
+        for (int i = 0; i < n; i++) {
+            q[i] = fm_test_rand(&rs, -3.5, 3.5);
+            qd[i] = fm_test_rand(&rs, -2, 2);
+            tau[i] = fm_test_rand(&rs, -50, 50);
+        }
+        k->mass(q, qd, p, M, w);
+        k->h(q, qd, p, h, w);
+        k->grav(q, qd, p, g, w);
+        // the reference: M y = tau - h + F_gravity by Cholesky
+        for (int i = 0; i < n; i++)
+            y[i] = tau[i] - h[i] + g[i];
+        dpotrf_("L", &n, M, &n, &info);
+        assert_int_equal(info, 0);
+        dpotrs_("L", &n, &one, M, &n, y, &n, &info);
+        assert_int_equal(info, 0);
+        for (int i = 0; i < k->nwork; i++)
+            w[i] = NAN;
+        memcpy(x, tau, n * sizeof *x);
+        x[n] = NAN;
+        k->forward(q, qd, p, x, w);
+        assert_true(isnan(x[n]));
+        double scale = max_abs(y, n);
+        for (int i = 0; i < n; i++) {
+            double e = fabs(x[i] - y[i]) / scale;
+            worst = fmax(worst, e);
+            if (!(e <= 1e-9)) {
+                fprintf(stderr, "%s: state %d, qdd[%d] = %.17g by "
+                        "articulated bodies, %.17g by Cholesky\n", what, s,
+                        i, x[i], y[i]);
+                fail();
+            }
+        }
+        // inverse(forward(tau)) = tau
+        k->inverse(q, qd, p, x, w);
+        double st = max_abs(tau, n);
+        for (int i = 0; i < n; i++) {
+            double e = fabs(x[i] - tau[i]) / st;
+            worst_rt = fmax(worst_rt, e);
+            assert_true(e <= 1e-9);
+        }
+    }
+    print_message("%s: forward against Cholesky %.2g, round trip %.2g\n",
+                  what, worst, worst_rt);
+    free(q), free(qd), free(M), free(h), free(g), free(tau), free(x);
+    free(y), free(w);
+}
+
+// has_forward: the model has no mimic joint and M is regular
+static void check_model(const char *path, enum fm_backend be,
+                        int has_forward)
 {
     fm_error err = {0};
     fm_load_opts o = {be, be == FM_BACKEND_CC ? fm_test_tmpdir() : NULL, 0};
@@ -112,6 +178,10 @@ static void check_model(const char *path, enum fm_backend be)
                  be == FM_BACKEND_CC ? "cc" : "tcc");
         kset k = model_kset(m, rigid);
         check_kernels(&k, m->param_default, what);
+        if (has_forward)
+            check_forward(&k, m->param_default, what);
+        else // a mimic or a DOF that moves nothing: no forward kernel
+            assert_null(k.forward);
     }
     fm_model_free(m);
 }
@@ -124,20 +194,23 @@ static void test_shipped(void **state)
     static const char *const models[] = {"models/toolmass.yaml",
                                          "models/planar2r_flex.yaml",
                                          "models/tx200.yaml",
-                                         "models/chain40.yaml",
-                                         "tests/data/models/tree.yaml"};
+                                         "models/chain40.yaml"};
     for (size_t i = 0; i < sizeof models / sizeof *models; i++)
-        check_model(fm_test_src(models[i]), FM_BACKEND_TCC);
+        check_model(fm_test_src(models[i]), FM_BACKEND_TCC, 1);
+    // a tree with a massless link and a point mass on its axis: M is
+    // singular, so there is no forward kernel
+    check_model(fm_test_src("tests/data/models/tree.yaml"), FM_BACKEND_TCC,
+                0);
 }
 
 static void test_cc(void **state)
 {
     (void)state;
-    check_model(fm_test_src("models/planar2r_flex.yaml"), FM_BACKEND_CC);
+    check_model(fm_test_src("models/planar2r_flex.yaml"), FM_BACKEND_CC, 1);
 }
 
 // a URDF fixture imported with the default options, then checked
-static void check_urdf(const char *name)
+static void check_urdf(const char *name, int has_forward)
 {
     char src[2048], yaml[2048];
     snprintf(src, sizeof src, "%s/%s",
@@ -147,15 +220,15 @@ static void check_urdf(const char *name)
     fm_error err = {0};
     if (fm_urdf_import(src, NULL, NULL, yaml, &err))
         fail_msg("%s: %s", name, err.msg);
-    check_model(yaml, FM_BACKEND_TCC);
+    check_model(yaml, FM_BACKEND_TCC, has_forward);
 }
 
 static void test_urdf(void **state)
 {
     (void)state;
-    check_urdf("gripper.urdf"); // a mimic finger, prismatic joints
-    check_urdf("gear.urdf");
-    check_urdf("tree.urdf");
+    check_urdf("gripper.urdf", 0); // a mimic finger, prismatic joints
+    check_urdf("gear.urdf", 0);    // a mimic gear
+    check_urdf("tree.urdf", 1);
 }
 
 // qdd arrives in out: a kernel that read it after writing tau would

@@ -250,6 +250,17 @@ static int build_variant(fm_model *m, const fm_topo *t, int rigid,
         goto done;
     }
     k->inverse_ops = code.ops_inverse;
+    snprintf(fused, sizeof fused, "%s_forward", code.prefix);
+    k->forward = NULL;
+    if (code.has_forward &&
+        !(k->forward = fm_compiled_kernel(opts->backend, m->code[rigid],
+                                          fused))) {
+        fm_error_set(err, FM_FAIL, "generated code has no function %s",
+                     fused);
+        rc = FM_FAIL;
+        goto done;
+    }
+    k->forward_ops = code.ops_forward;
     k->ndof = code.ndof;
     k->nbody = code.nbody;
     k->nwork = code.nwork;
