@@ -131,6 +131,10 @@ typedef struct fm_kernels {
     fm_ops ops[FM_NQUANT];
     fm_kernel mass_h;
     fm_ops mass_h_ops;
+    /* PREFIX_tcp_pose_J: out = [tcp_pose (12) | J_tcp (6 ndof)], what they
+     * share computed once (a simulator's accepted step wants both) */
+    fm_kernel tcp_pose_J;
+    fm_ops tcp_pose_J_ops;
     /* PREFIX_inverse: tau = M qdd + h - F_gravity in O(n) by Newton-Euler,
      * qdd in out on entry and tau on return (what a residual-form
      * integrator and a computed-torque controller need) */

@@ -99,6 +99,7 @@
  * Jdqd_tcp         6   1022      6    1641    2879     0    80     0
  * com            120    902      5    1490    1937     0    80     0
  * mass_h        1640   3697     19   11131   13949     0    78     0
+ * tcp_pose_J     252   1158      6    1723    2241     0    80     0
  * inverse         40   1567      8    3483    4832     0    80     0
  * forward         40   5987     30    9247   12934    39    80     0
  */
@@ -127,6 +128,7 @@ extern "C" {
 #define chain40_NOUT_Jdqd_tcp 6
 #define chain40_NOUT_com 120
 #define chain40_NOUT_mass_h 1640
+#define chain40_NOUT_tcp_pose_J 252
 #define chain40_NOUT_inverse 40
 #define chain40_NOUT_forward 40
 
@@ -156,6 +158,9 @@ void chain40_com(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void chain40_mass_h(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the TCP pose then J_tcp in one call, out = [tcp_pose | J_tcp] */
+void chain40_tcp_pose_J(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */

@@ -23,6 +23,7 @@
  * Jdqd_tcp         6     27      1      14      25     0     8     0
  * com              9     25      1      14      28     0     8     0
  * mass_h          20     80      1      77     107     0     6     0
+ * tcp_pose_J      36     59      1      15      26     0     8     0
  * inverse          4     20      1      20      25     0     4     0
  * forward          4     31      1      29      49     1     4     0
  */
@@ -514,6 +515,78 @@ void planar2r_flex_mass_h(
     }
     out[0] += 5; /* armature */
     out[10] += 2; /* armature */
+}
+
+//---- tcp_pose_J ----
+
+/* tcp_pose_J: the TCP pose then its Jacobian in one call: out = [tcp_pose (12) | J_tcp (6 x ndof, row-major)].
+ * 36 entries, 59 statements in 1 chunk; 15 add, 26 mul, 0 div, 8 trig, 0 other */
+void planar2r_flex_tcp_pose_J(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    (void)qd;
+    (void)p;
+    (void)w;
+    const double S0 = sin(q[0]);
+    const double C0 = cos(q[0]);
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
+    const double S2 = sin(q[2]);
+    const double C2 = cos(q[2]);
+    const double R2_11 = C1*C2 - S1*S2;
+    const double S3 = sin(q[3]);
+    const double C3 = cos(q[3]);
+    const double R2_21 = C1*S2 + S1*C2;
+    const double R3_21 = R2_11*S3 + R2_21*C3;
+    const double ptcp0_y = S1 + 0.8*R3_21;
+    const double R3_11 = R2_11*C3 - R2_21*S3;
+    const double ptcp0_x = C1 + 0.8*R3_11;
+    const double t1 = C0*ptcp0_x - S0*ptcp0_y;
+    out[0] = t1;
+    const double t2 = C0*ptcp0_y + S0*ptcp0_x;
+    out[1] = t2;
+    out[2] = 0;
+    const double t3 = S0*R3_21;
+    const double t4 = C0*R3_11;
+    out[3] = t4 - t3;
+    const double t5 = C0*R3_21 + S0*R3_11;
+    out[4] = t5;
+    out[5] = 0;
+    out[6] = t5;
+    out[7] = t3 - t4;
+    out[8] = 0;
+    out[9] = 0;
+    out[10] = 0;
+    out[11] = -1;
+    out[12] = -t2;
+    out[13] = -t2;
+    const double t6 = ptcp0_x - C1;
+    const double t7 = ptcp0_y - S1;
+    const double t8 = S0*t6 + C0*t7;
+    out[14] = -t8;
+    out[15] = -t8;
+    out[16] = t1;
+    out[17] = t1;
+    const double t9 = C0*t6 - S0*t7;
+    out[18] = t9;
+    out[19] = t9;
+    out[20] = 0;
+    out[21] = 0;
+    out[22] = 0;
+    out[23] = 0;
+    out[24] = 0;
+    out[25] = 0;
+    out[26] = 0;
+    out[27] = 0;
+    out[28] = 0;
+    out[29] = 0;
+    out[30] = 0;
+    out[31] = 0;
+    out[32] = 1;
+    out[33] = 1;
+    out[34] = 1;
+    out[35] = 1;
 }
 
 //---- inverse ----

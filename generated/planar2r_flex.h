@@ -23,6 +23,7 @@
  * Jdqd_tcp         6     27      1      14      25     0     8     0
  * com              9     25      1      14      28     0     8     0
  * mass_h          20     80      1      77     107     0     6     0
+ * tcp_pose_J      36     59      1      15      26     0     8     0
  * inverse          4     20      1      20      25     0     4     0
  * forward          4     31      1      29      49     1     4     0
  */
@@ -51,6 +52,7 @@ extern "C" {
 #define planar2r_flex_NOUT_Jdqd_tcp 6
 #define planar2r_flex_NOUT_com 9
 #define planar2r_flex_NOUT_mass_h 20
+#define planar2r_flex_NOUT_tcp_pose_J 36
 #define planar2r_flex_NOUT_inverse 4
 #define planar2r_flex_NOUT_forward 4
 #define planar2r_flex_P_k_s1_t 0
@@ -84,6 +86,9 @@ void planar2r_flex_com(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void planar2r_flex_mass_h(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the TCP pose then J_tcp in one call, out = [tcp_pose | J_tcp] */
+void planar2r_flex_tcp_pose_J(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */

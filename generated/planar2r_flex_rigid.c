@@ -21,6 +21,7 @@
  * Jdqd_tcp         6     16      1       6      14     0     4     0
  * com              9     17      1       6      14     0     4     0
  * mass_h           6     36      1      28      37     0     2     0
+ * tcp_pose_J      24     38      1       8      13     0     4     0
  * inverse          2     10      1      12      17     0     2     0
  * forward          2      9      1      13      22     1     2     0
  */
@@ -370,6 +371,57 @@ void planar2r_flex_rigid_mass_h(
     }
     out[0] += 5; /* armature */
     out[3] += 2; /* armature */
+}
+
+//---- tcp_pose_J ----
+
+/* tcp_pose_J: the TCP pose then its Jacobian in one call: out = [tcp_pose (12) | J_tcp (6 x ndof, row-major)].
+ * 24 entries, 38 statements in 1 chunk; 8 add, 13 mul, 0 div, 4 trig, 0 other */
+void planar2r_flex_rigid_tcp_pose_J(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    (void)qd;
+    (void)p;
+    (void)w;
+    const double S0 = sin(q[0]);
+    const double C0 = cos(q[0]);
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
+    const double t1 = S0*S1;
+    const double t2 = 0.8*t1;
+    const double ptcp0_x = 1 + 0.8*C1;
+    const double t3 = C0*ptcp0_x - t2;
+    out[0] = t3;
+    const double t4 = C0*S1;
+    const double t5 = 0.8*t4;
+    const double t6 = t5 + S0*ptcp0_x;
+    out[1] = t6;
+    out[2] = 0;
+    const double t7 = C0*C1;
+    out[3] = t7 - t1;
+    const double t8 = S0*C1;
+    const double t9 = t4 + t8;
+    out[4] = t9;
+    out[5] = 0;
+    out[6] = t9;
+    out[7] = t1 - t7;
+    out[8] = 0;
+    out[9] = 0;
+    out[10] = 0;
+    out[11] = -1;
+    out[12] = -t6;
+    out[13] = -(t5 + 0.8*t8);
+    out[14] = t3;
+    out[15] = 0.8*t7 - t2;
+    out[16] = 0;
+    out[17] = 0;
+    out[18] = 0;
+    out[19] = 0;
+    out[20] = 0;
+    out[21] = 0;
+    out[22] = 1;
+    out[23] = 1;
 }
 
 //---- inverse ----

@@ -21,6 +21,7 @@
  * Jdqd_tcp         6     16      1       6      14     0     4     0
  * com              9     17      1       6      14     0     4     0
  * mass_h           6     36      1      28      37     0     2     0
+ * tcp_pose_J      24     38      1       8      13     0     4     0
  * inverse          2     10      1      12      17     0     2     0
  * forward          2      9      1      13      22     1     2     0
  */
@@ -49,6 +50,7 @@ extern "C" {
 #define planar2r_flex_rigid_NOUT_Jdqd_tcp 6
 #define planar2r_flex_rigid_NOUT_com 9
 #define planar2r_flex_rigid_NOUT_mass_h 6
+#define planar2r_flex_rigid_NOUT_tcp_pose_J 24
 #define planar2r_flex_rigid_NOUT_inverse 2
 #define planar2r_flex_rigid_NOUT_forward 2
 #define planar2r_flex_rigid_P_k_s1_t 0
@@ -82,6 +84,9 @@ void planar2r_flex_rigid_com(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void planar2r_flex_rigid_mass_h(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the TCP pose then J_tcp in one call, out = [tcp_pose | J_tcp] */
+void planar2r_flex_rigid_tcp_pose_J(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */

@@ -23,6 +23,7 @@
  * Jdqd_tcp         6      6      1       0       0     0     0     0
  * com              9      9      1       2       0     0     0     0
  * mass_h          20     54      1      52      65     0     0     0
+ * tcp_pose_J      36     36      1       2       0     0     0     0
  * inverse          4      7      1       5       4     0     0     0
  * forward          4      6      1       4       6     0     0     0
  */
@@ -388,6 +389,55 @@ void toolmass_mass_h(
             for (int i = 0; i < j; i++)
                 out[4 * i + j] = out[4 * j + i];
     }
+}
+
+//---- tcp_pose_J ----
+
+/* tcp_pose_J: the TCP pose then its Jacobian in one call: out = [tcp_pose (12) | J_tcp (6 x ndof, row-major)].
+ * 36 entries, 36 statements in 1 chunk; 2 add, 0 mul, 0 div, 0 trig, 0 other */
+void toolmass_tcp_pose_J(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    (void)qd;
+    (void)p;
+    (void)w;
+    out[0] = q[0] + q[2];
+    out[1] = q[1] + q[3];
+    out[2] = 0;
+    out[3] = 1;
+    out[4] = 0;
+    out[5] = 0;
+    out[6] = 0;
+    out[7] = -1;
+    out[8] = 0;
+    out[9] = 0;
+    out[10] = 0;
+    out[11] = -1;
+    out[12] = 1;
+    out[13] = 0;
+    out[14] = 1;
+    out[15] = 0;
+    out[16] = 0;
+    out[17] = 1;
+    out[18] = 0;
+    out[19] = 1;
+    out[20] = 0;
+    out[21] = 0;
+    out[22] = 0;
+    out[23] = 0;
+    out[24] = 0;
+    out[25] = 0;
+    out[26] = 0;
+    out[27] = 0;
+    out[28] = 0;
+    out[29] = 0;
+    out[30] = 0;
+    out[31] = 0;
+    out[32] = 0;
+    out[33] = 0;
+    out[34] = 0;
+    out[35] = 0;
 }
 
 //---- inverse ----

@@ -23,6 +23,7 @@
  * Jdqd_tcp         6      6      1       0       0     0     0     0
  * com              9      9      1       2       0     0     0     0
  * mass_h          20     54      1      52      65     0     0     0
+ * tcp_pose_J      36     36      1       2       0     0     0     0
  * inverse          4      7      1       5       4     0     0     0
  * forward          4      6      1       4       6     0     0     0
  */
@@ -51,6 +52,7 @@ extern "C" {
 #define toolmass_NOUT_Jdqd_tcp 6
 #define toolmass_NOUT_com 9
 #define toolmass_NOUT_mass_h 20
+#define toolmass_NOUT_tcp_pose_J 36
 #define toolmass_NOUT_inverse 4
 #define toolmass_NOUT_forward 4
 #define toolmass_P_k_tool_x 0
@@ -84,6 +86,9 @@ void toolmass_com(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void toolmass_mass_h(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the TCP pose then J_tcp in one call, out = [tcp_pose | J_tcp] */
+void toolmass_tcp_pose_J(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */

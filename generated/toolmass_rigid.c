@@ -21,6 +21,7 @@
  * Jdqd_tcp         6      6      1       0       0     0     0     0
  * com              9      9      1       0       0     0     0     0
  * mass_h           6     26      1      15      20     0     0     0
+ * tcp_pose_J      24     24      1       0       0     0     0     0
  * inverse          2      2      1       0       2     0     0     0
  * forward          2      2      1       0       2     0     0     0
  */
@@ -317,6 +318,43 @@ void toolmass_rigid_mass_h(
             for (int i = 0; i < j; i++)
                 out[2 * i + j] = out[2 * j + i];
     }
+}
+
+//---- tcp_pose_J ----
+
+/* tcp_pose_J: the TCP pose then its Jacobian in one call: out = [tcp_pose (12) | J_tcp (6 x ndof, row-major)].
+ * 24 entries, 24 statements in 1 chunk; 0 add, 0 mul, 0 div, 0 trig, 0 other */
+void toolmass_rigid_tcp_pose_J(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    (void)qd;
+    (void)p;
+    (void)w;
+    out[0] = q[0];
+    out[1] = q[1];
+    out[2] = 0;
+    out[3] = 1;
+    out[4] = 0;
+    out[5] = 0;
+    out[6] = 0;
+    out[7] = -1;
+    out[8] = 0;
+    out[9] = 0;
+    out[10] = 0;
+    out[11] = -1;
+    out[12] = 1;
+    out[13] = 0;
+    out[14] = 0;
+    out[15] = 1;
+    out[16] = 0;
+    out[17] = 0;
+    out[18] = 0;
+    out[19] = 0;
+    out[20] = 0;
+    out[21] = 0;
+    out[22] = 0;
+    out[23] = 0;
 }
 
 //---- inverse ----

@@ -21,6 +21,7 @@
  * Jdqd_tcp         6      6      1       0       0     0     0     0
  * com              9      9      1       0       0     0     0     0
  * mass_h           6     26      1      15      20     0     0     0
+ * tcp_pose_J      24     24      1       0       0     0     0     0
  * inverse          2      2      1       0       2     0     0     0
  * forward          2      2      1       0       2     0     0     0
  */
@@ -49,6 +50,7 @@ extern "C" {
 #define toolmass_rigid_NOUT_Jdqd_tcp 6
 #define toolmass_rigid_NOUT_com 9
 #define toolmass_rigid_NOUT_mass_h 6
+#define toolmass_rigid_NOUT_tcp_pose_J 24
 #define toolmass_rigid_NOUT_inverse 2
 #define toolmass_rigid_NOUT_forward 2
 #define toolmass_rigid_P_k_tool_x 0
@@ -82,6 +84,9 @@ void toolmass_rigid_com(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void toolmass_rigid_mass_h(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the TCP pose then J_tcp in one call, out = [tcp_pose | J_tcp] */
+void toolmass_rigid_tcp_pose_J(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */

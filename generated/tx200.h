@@ -124,6 +124,7 @@
  * Jdqd_tcp         6    577      3     653    1138     0    80     0
  * com             45    403      3     340     581     0    80     0
  * mass_h        1640   1793      9    6194    8052     0    78     0
+ * tcp_pose_J     252    742      4     536     965     0    80     0
  * inverse         40    667      4     854    1223     0    76     0
  * forward         40   2197     11    2785    4223    33    76     0
  */
@@ -152,6 +153,7 @@ extern "C" {
 #define tx200_NOUT_Jdqd_tcp 6
 #define tx200_NOUT_com 45
 #define tx200_NOUT_mass_h 1640
+#define tx200_NOUT_tcp_pose_J 252
 #define tx200_NOUT_inverse 40
 #define tx200_NOUT_forward 40
 #define tx200_P_spindle_mass 0
@@ -250,6 +252,9 @@ void tx200_com(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void tx200_mass_h(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the TCP pose then J_tcp in one call, out = [tcp_pose | J_tcp] */
+void tx200_tcp_pose_J(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */

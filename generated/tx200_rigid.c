@@ -90,6 +90,7 @@
  * Jdqd_tcp         6     79      1      83     155     0    12     0
  * com             45     83      1      57      79     0    10     0
  * mass_h          42    257      2     407     549     0    10     0
+ * tcp_pose_J      48    105      1      56     105     0    12     0
  * inverse          6    105      1     159     228     0    10     0
  * forward          6    324      2     457     634     5    10     0
  */
@@ -1287,6 +1288,124 @@ void tx200_rigid_mass_h(
     out[21] += 4; /* armature */
     out[28] += 4; /* armature */
     out[35] += 2; /* armature */
+}
+
+//---- tcp_pose_J ----
+
+/* tcp_pose_J: the TCP pose then its Jacobian in one call: out = [tcp_pose (12) | J_tcp (6 x ndof, row-major)].
+ * 48 entries, 105 statements in 1 chunk; 56 add, 105 mul, 0 div, 12 trig, 0 other */
+void tx200_rigid_tcp_pose_J(
+    const double *restrict q, const double *restrict qd,
+    const double *restrict p, double *restrict out, double *restrict w)
+{
+    (void)qd;
+    (void)p;
+    (void)w;
+    const double S0 = sin(q[0]);
+    const double C0 = cos(q[0]);
+    const double S3 = sin(q[3]);
+    const double C3 = cos(q[3]);
+    const double S4 = sin(q[4]);
+    const double C4 = cos(q[4]);
+    const double R4_22 = S3*S4;
+    const double t1 = S0*R4_22;
+    const double S1 = sin(q[1]);
+    const double C1 = cos(q[1]);
+    const double t2 = 0.95*S1;
+    const double S2 = sin(q[2]);
+    const double C2 = cos(q[2]);
+    const double R2_12 = C1*S2 + S1*C2;
+    const double t3 = t2 + 0.8*R2_12;
+    const double t4 = S1*S2;
+    const double t5 = C1*C2;
+    const double R2_11 = t4 - t5;
+    const double R3_11 = R2_11*C3;
+    const double R4_12 = R2_12*C4 - R3_11*S4;
+    const double t6 = t3 + 0.194*R4_12;
+    const double t7 = t6 + 0.25*R4_12;
+    const double ptcp0_x = 0.25 + t7;
+    const double t8 = C0*ptcp0_x - 0.444*t1;
+    out[0] = t8;
+    const double t9 = C0*R4_22;
+    const double t10 = 0.444*t9 + S0*ptcp0_x;
+    out[1] = t10;
+    const double p2_z = 0.95*C1;
+    const double R2_32 = t5 - t4;
+    const double p3_z = p2_z + 0.8*R2_32;
+    const double R3_31 = R2_12*C3;
+    const double R4_32 = R2_32*C4 - R3_31*S4;
+    const double p5_z = p3_z + 0.194*R4_32;
+    const double ptcp0_z = p5_z + 0.25*R4_32;
+    out[2] = 0.642 + ptcp0_z;
+    const double S5 = sin(q[5]);
+    const double C5 = cos(q[5]);
+    const double t11 = S3*C4;
+    const double R5_21 = C3*S5 + t11*C5;
+    const double R4_13 = R2_11*S3;
+    const double R4_11 = R2_12*S4 + R3_11*C4;
+    const double R5_11 = R4_13*S5 - R4_11*C5;
+    out[3] = C0*R5_11 - S0*R5_21;
+    const double R5_22 = C3*C5 - t11*S5;
+    const double R5_12 = R4_11*S5 + R4_13*C5;
+    out[4] = C0*R5_12 - S0*R5_22;
+    const double t12 = C0*R4_12 - t1;
+    out[5] = t12;
+    out[6] = C0*R5_21 + S0*R5_11;
+    out[7] = C0*R5_22 + S0*R5_12;
+    const double t13 = t9 + S0*R4_12;
+    out[8] = t13;
+    const double R4_33 = R2_12*S3;
+    const double R4_31 = R2_32*S4 + R3_31*C4;
+    out[9] = R4_33*S5 - R4_31*C5;
+    out[10] = R4_31*S5 + R4_33*C5;
+    out[11] = R4_32;
+    out[12] = -t10;
+    out[13] = C0*ptcp0_z;
+    const double t14 = ptcp0_z - p2_z;
+    out[14] = C0*t14;
+    const double t15 = 0.25 + (t7 - (0.25 + t3));
+    const double t16 = ptcp0_z - p3_z;
+    const double t17 = R2_32*t15 - R2_12*t16;
+    const double t18 = R2_32*R4_22;
+    out[15] = -(S0*t17 + 0.444*(C0*t18));
+    const double t19 = R4_33*t15 - R4_13*t16;
+    const double t20 = C3*t16 - 0.444*(R4_33*R4_22);
+    out[16] = C0*t20 - S0*t19;
+    const double t21 = 0.25 + (t7 - (0.25 + t6));
+    const double t22 = ptcp0_z - p5_z;
+    const double t23 = R4_32*t21 - R4_12*t22;
+    const double t24 = R4_22*t22 - 0.25*(R4_22*R4_32);
+    out[17] = C0*t24 - S0*t23;
+    out[18] = t8;
+    out[19] = S0*ptcp0_z;
+    out[20] = S0*t14;
+    out[21] = C0*t17 - 0.444*(S0*t18);
+    out[22] = C0*t19 + S0*t20;
+    out[23] = C0*t23 + S0*t24;
+    out[24] = 0;
+    out[25] = -t7;
+    out[26] = -(0.25 + (t7 - (0.25 + t2)));
+    out[27] = 0.444*(R2_12*R4_22);
+    out[28] = 0.444*(R4_13*R4_22) - C3*t15;
+    out[29] = 0.25*(R4_12*R4_22) - R4_22*t21;
+    out[30] = 0;
+    out[31] = -S0;
+    out[32] = -S0;
+    out[33] = C0*R2_12;
+    out[34] = C0*R4_13 - S0*C3;
+    out[35] = t12;
+    out[36] = 0;
+    out[37] = C0;
+    out[38] = C0;
+    out[39] = S0*R2_12;
+    out[40] = C0*C3 + S0*R4_13;
+    out[41] = t13;
+    out[42] = 1;
+    out[43] = 0;
+    out[44] = 0;
+    out[45] = R2_32;
+    out[46] = R4_33;
+    out[47] = R4_32;
 }
 
 //---- inverse ----

@@ -90,6 +90,7 @@
  * Jdqd_tcp         6     79      1      83     155     0    12     0
  * com             45     83      1      57      79     0    10     0
  * mass_h          42    257      2     407     549     0    10     0
+ * tcp_pose_J      48    105      1      56     105     0    12     0
  * inverse          6    105      1     159     228     0    10     0
  * forward          6    324      2     457     634     5    10     0
  */
@@ -118,6 +119,7 @@ extern "C" {
 #define tx200_rigid_NOUT_Jdqd_tcp 6
 #define tx200_rigid_NOUT_com 45
 #define tx200_rigid_NOUT_mass_h 42
+#define tx200_rigid_NOUT_tcp_pose_J 48
 #define tx200_rigid_NOUT_inverse 6
 #define tx200_rigid_NOUT_forward 6
 #define tx200_rigid_P_spindle_mass 0
@@ -216,6 +218,9 @@ void tx200_rigid_com(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* M then h in one call, out = [M | h]: what they share is computed once */
 void tx200_rigid_mass_h(const double *q, const double *qd, const double *p,
+    double *out, double *w);
+/* the TCP pose then J_tcp in one call, out = [tcp_pose | J_tcp] */
+void tx200_rigid_tcp_pose_J(const double *q, const double *qd, const double *p,
     double *out, double *w);
 /* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by Newton-Euler:
    qdd in out on entry, tau in out on return */

@@ -14,7 +14,8 @@
  * over the expressions of both (S and F, then the loop, for the crb
  * form): hash-consed subexpressions they share, sin/cos and rotations
  * first, are computed once.  It is not an fm_quantity, whose entries are
- * one quantity each.
+ * one quantity each.  PREFIX_tcp_pose_J does the same for the TCP pose
+ * and its Jacobian, out = [tcp_pose | J_tcp].
  *
  * And PREFIX_inverse, the inverse dynamics tau = M(q) qdd + h(q,qd) -
  * F_gravity(q) by Newton-Euler (O(n), M never formed): qdd arrives in
@@ -40,6 +41,7 @@ typedef struct fm_code {
     int nchunk[FM_NQUANT];        /* static chunks per function            */
     fm_ops ops_mass_h;            /* PREFIX_mass_h: M and h in one call    */
     int nstmt_mass_h, nchunk_mass_h;
+    fm_ops ops_tcp_pose_J;        /* PREFIX_tcp_pose_J: pose and J_tcp     */
     fm_ops ops_inverse;           /* PREFIX_inverse: M qdd + h - F_gravity */
     int nstmt_inverse, nchunk_inverse;
     int has_forward;              /* PREFIX_forward: qdd by articulated

@@ -413,6 +413,26 @@ static int put_mass_h(FILE *f, const fm_dyn *d, const char *prefix,
     return rc;
 }
 
+// the TCP pose then its Jacobian as one function, out = [pose | J]: they
+// share every rotation and origin of the chain to the TCP
+static int put_tcp_pose_J(FILE *f, const fm_dyn *d, const char *prefix,
+                          int max_stmts, fn_stats *st, fm_error *err)
+{
+    int np = d->nout[FM_TCP_POSE], nj = d->nout[FM_J_TCP];
+    fm_ex *ex = emit_calloc(np + nj + 1, sizeof *ex, err);
+    if (!ex)
+        return FM_FAIL;
+    memcpy(ex, d->out[FM_TCP_POSE], np * sizeof *ex);
+    if (nj)
+        memcpy(ex + np, d->out[FM_J_TCP], nj * sizeof *ex);
+    kspec ks = {"tcp_pose_J", "the TCP pose then its Jacobian in one call: "
+                "out = [tcp_pose (12) | J_tcp (6 x ndof, row-major)]",
+                np + nj, ex, np + nj, NULL, 0, 0, NULL};
+    int rc = put_kernel(f, d, &ks, prefix, max_stmts, st, err);
+    free(ex);
+    return rc;
+}
+
 // the inverse dynamics, out = M qdd + h - F_gravity (qdd in out on entry)
 static int put_inverse(FILE *f, const fm_dyn *d, const char *prefix,
                        int max_stmts, fn_stats *st, fm_error *err)
@@ -524,7 +544,8 @@ static void put_limit_table(FILE *f, const fm_topo *t, const char *prefix)
 static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
                        const char *prefix, const char *file,
                        const fn_stats *st, const fn_stats *fused,
-                       const fn_stats *inv, const fn_stats *fwd, int nwork)
+                       const fn_stats *inv, const fn_stats *fwd,
+                       const fn_stats *tcp, int nwork)
 {
     fprintf(f, "/* %s: dynamics of the robot model \"%s\", kernels %s_*\n",
             file, t ? t->name : prefix, prefix);
@@ -580,6 +601,10 @@ static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
             d->nout[FM_MASS] + d->nout[FM_H], fused->nstmt, fused->nchunk,
             fused->ops.add, fused->ops.mul, fused->ops.div, fused->ops.trig,
             fused->ops.other);
+    fprintf(f, " * %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n", "tcp_pose_J",
+            d->nout[FM_TCP_POSE] + d->nout[FM_J_TCP], tcp->nstmt,
+            tcp->nchunk, tcp->ops.add, tcp->ops.mul, tcp->ops.div,
+            tcp->ops.trig, tcp->ops.other);
     if (d->inv)
         fprintf(f, " * %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n",
                 "inverse", d->ndof, inv->nstmt, inv->nchunk, inv->ops.add,
@@ -821,11 +846,13 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
             free(mb_close(&body));
             return FM_FAIL;
         }
-    fn_stats fused, inv, fwd;
+    fn_stats fused, inv, fwd, tcp;
+    memset(&tcp, 0, sizeof tcp);
     memset(&fused, 0, sizeof fused);
     memset(&inv, 0, sizeof inv);
     memset(&fwd, 0, sizeof fwd);
     if (put_mass_h(bf, d, prefix, max_stmts, expanded, &fused, err) ||
+        put_tcp_pose_J(bf, d, prefix, max_stmts, &tcp, err) ||
         put_inverse(bf, d, prefix, max_stmts, &inv, err) ||
         put_forward(bf, d, prefix, max_stmts, &fwd, err)) {
         free(mb_close(&body));
@@ -838,6 +865,9 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
     out->nchunk_mass_h = fused.nchunk;
     if (fused.nwork > out->nwork)
         out->nwork = fused.nwork;
+    out->ops_tcp_pose_J = tcp.ops;
+    if (tcp.nwork > out->nwork)
+        out->nwork = tcp.nwork;
     out->ops_inverse = inv.ops;
     out->nstmt_inverse = inv.nstmt;
     out->nchunk_inverse = inv.nchunk;
@@ -872,6 +902,8 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
                     d->nout[k]);
         fprintf(f, "#define %s_NOUT_mass_h %d\n", prefix,
                 d->nout[FM_MASS] + d->nout[FM_H]);
+        fprintf(f, "#define %s_NOUT_tcp_pose_J %d\n", prefix,
+                d->nout[FM_TCP_POSE] + d->nout[FM_J_TCP]);
         if (d->inv)
             fprintf(f, "#define %s_NOUT_inverse %d\n", prefix, d->ndof);
         if (d->fwd)
@@ -887,6 +919,10 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
                     quantity_doc[k], prefix, fm_quantity_name[k]);
         fprintf(f, "/* M then h in one call, out = [M | h]: what they share "
                    "is computed once */\nvoid %s_mass_h(const double *q, "
+                   "const double *qd, const double *p,\n    double *out, "
+                   "double *w);\n", prefix);
+        fprintf(f, "/* the TCP pose then J_tcp in one call, out = [tcp_pose "
+                   "| J_tcp] */\nvoid %s_tcp_pose_J(const double *q, "
                    "const double *qd, const double *p,\n    double *out, "
                    "double *w);\n", prefix);
         if (d->inv)
@@ -922,12 +958,12 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
         if (*g >= 'a' && *g <= 'z')
             *g -= 32;
     if (!rc && (f = mb_open(&hc)))
-        put_header(f, t, d, prefix, cname, st, &fused, &inv, &fwd,
+        put_header(f, t, d, prefix, cname, st, &fused, &inv, &fwd, &tcp,
                    out->nwork);
     if (!rc && !mb_close(&hc))
         rc = oom(err, prefix);
     if (!rc && (f = mb_open(&hh)))
-        put_header(f, t, d, prefix, hname, st, &fused, &inv, &fwd,
+        put_header(f, t, d, prefix, hname, st, &fused, &inv, &fwd, &tcp,
                    out->nwork);
     if (!rc && !mb_close(&hh))
         rc = oom(err, prefix);

@@ -1,5 +1,6 @@
 /* test_fused.c: PREFIX_mass_h, M and h fused into one kernel, gives what
- * PREFIX_mass and PREFIX_h give, on every shipped model, both variants,
+ * PREFIX_mass and PREFIX_h give, and PREFIX_tcp_pose_J what PREFIX_tcp_pose
+ * and PREFIX_J_tcp give, on every shipped model, both variants,
  * at random states: bit for bit where one compiler compiles both from the
  * same DAG without contraction (tcc), to 1e-14 of the quantity's largest
  * entry under gcc -march=native (which may fuse a*b+c differently in two
@@ -85,6 +86,42 @@ static void check_kernels(const kset *k, const double *p, int exact,
     free(w);
 }
 
+// tcp_pose_J against tcp_pose then J_tcp, as check_kernels
+static void check_tcp(const fm_kernels *k, const double *p, int exact,
+                      double rel, const char *what)
+{
+    int n = k->ndof, nj = 6 * n, nt = 12 + nj;
+    double *q = calloc(n + 1, sizeof *q), *ref = calloc(nt, sizeof *ref);
+    double *fused = calloc(nt, sizeof *fused);
+    double *w = calloc(k->nwork + 1, sizeof *w);
+    assert_true(q && ref && fused && w);
+    assert_non_null(k->tcp_pose_J);
+    uint64_t rs = 0x7c90000u + (uint64_t)n;
+    for (int s = 0; s < NSTATE; s++) {
+        for (int i = 0; i < n; i++)
+            q[i] = fm_test_rand(&rs, -3.5, 3.5);
+        k->fn[FM_TCP_POSE](q, NULL, p, ref, w);
+        k->fn[FM_J_TCP](q, NULL, p, ref + 12, w);
+        for (int i = 0; i < k->nwork; i++)
+            w[i] = NAN;
+        for (int i = 0; i < nt; i++)
+            fused[i] = NAN;
+        k->tcp_pose_J(q, NULL, p, fused, w);
+        double sp = max_abs(ref, 12), sj = max_abs(ref + 12, nj);
+        for (int i = 0; i < nt; i++) {
+            if (exact && memcmp(&ref[i], &fused[i], sizeof ref[i])) {
+                fprintf(stderr, "%s: state %d, out[%d]: tcp_pose/J_tcp "
+                        "%.17g, tcp_pose_J %.17g\n", what, s, i, ref[i],
+                        fused[i]);
+                fail();
+            } else if (!exact) {
+                assert_close(ref[i], fused[i], rel, i < 12 ? sp : sj);
+            }
+        }
+    }
+    free(q), free(ref), free(fused), free(w);
+}
+
 // the kernels of one variant of a loaded model
 static kset model_kset(const fm_model *m, int rigid)
 {
@@ -137,6 +174,8 @@ static void test_models_tcc(void **state)
         for (int rigid = 0; rigid < 2; rigid++) {
             kset k = model_kset(m, rigid);
             check_kernels(&k, m->param_default, 1, 0, paths[i]);
+            check_tcp(rigid ? &m->rigid : &m->flex, m->param_default, 1, 0,
+                      paths[i]);
         }
         fm_model_free(m);
     }
@@ -203,6 +242,8 @@ static void test_small_cc(void **state)
     for (int rigid = 0; rigid < 2; rigid++) {
         kset k = model_kset(m, rigid);
         check_kernels(&k, m->param_default, 0, 1e-14, "planar2r_flex (cc)");
+        check_tcp(rigid ? &m->rigid : &m->flex, m->param_default, 0, 1e-14,
+                  "planar2r_flex (cc)");
     }
     fm_model_free(m);
 }

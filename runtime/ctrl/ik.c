@@ -17,7 +17,7 @@
 #include "ctrl/ctrl.h"
 
 // buf layout: pose[12] | J[6 nact] | Jdqd[6] | A[n n] | e[6] | work[4 n]
-enum { OFF_POSE = 0, OFF_J = 12 };
+enum { OFF_POSE = 0, OFF_J = 12 }; /* [pose | J]: tcp_pose_J's layout */
 
 // the rigid kernel k at q, qd into out
 static void rigid_eval(const fm_ik *ik, enum fm_quantity k, const double *q,
@@ -135,14 +135,14 @@ int fm_ik_solve(fm_ik *ik, const fm_target *x, double t, double *q,
     }
     int it;
     for (it = 0; it <= ik->maxit; it++) {
-        rigid_eval(ik, FM_TCP_POSE, ik->q, NULL, pose, kw);
+        // pose and J in one call: they sit side by side in buf
+        ik->m->rigid.tcp_pose_J(ik->q, NULL, ik->p, pose, kw);
         double e6[6];
         fm_ik_error(pose, x, e6);
         task_vec(ik, e6, e);
         err_max = 0;
         for (int r = 0; r < n; r++)
             err_max = fmax(err_max, fabs(e[r]));
-        rigid_eval(ik, FM_J_TCP, ik->q, NULL, J, kw);
         task_rows(ik, J, A);
         dgetrf_(&n, &n, A, &n, piv, &info);
         if (info != 0)

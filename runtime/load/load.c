@@ -241,6 +241,15 @@ static int build_variant(fm_model *m, const fm_topo *t, int rigid,
         goto done;
     }
     k->mass_h_ops = code.ops_mass_h;
+    snprintf(fused, sizeof fused, "%s_tcp_pose_J", code.prefix);
+    if (!(k->tcp_pose_J = fm_compiled_kernel(opts->backend, m->code[rigid],
+                                             fused))) {
+        fm_error_set(err, FM_FAIL, "generated code has no function %s",
+                     fused);
+        rc = FM_FAIL;
+        goto done;
+    }
+    k->tcp_pose_J_ops = code.ops_tcp_pose_J;
     snprintf(fused, sizeof fused, "%s_inverse", code.prefix);
     if (!(k->inverse = fm_compiled_kernel(opts->backend, m->code[rigid],
                                           fused))) {

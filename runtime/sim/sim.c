@@ -50,6 +50,7 @@ struct fm_sim {
     double *Sk[2], *Ck[2]; /* nf nf: two factors (for two values of cj)
                               and their cj M_ff + D_ff                    */
     double *J, *work, *tmp;
+    double *tcpJ;          /* 12 + 6 n: [TCP pose | J], J points in it  */
     /* controller */
     fm_ik ik;
     fm_ctrl ctrl;
@@ -371,8 +372,8 @@ static void tcp_and_wrench(fm_sim *s, int cut)
 {
     int n = s->n;
     const double *p = s->c.param;
-    s->k->fn[FM_TCP_POSE](s->q, NULL, p, s->tcp, s->work);
-    s->k->fn[FM_J_TCP](s->q, NULL, p, s->J, s->work);
+    s->k->tcp_pose_J(s->q, NULL, p, s->tcpJ, s->work);
+    memcpy(s->tcp, s->tcpJ, sizeof s->tcp);
     double W[6];
     memcpy(W, s->c.ext_wrench, sizeof W);
     if (!s->c.eq_wrench && s->statics)
@@ -499,7 +500,7 @@ static int allocate(fm_sim *s)
 {
     int n = s->n, na = s->na, nf = s->nf;
     size_t nd = 3 * n + (n * n + n) + 6 * n + 2 * n * n + 5 * nf * nf +
-                6 * n + s->k->nwork + (n * n > 2 * n ? n * n : 2 * n) +
+                12 + 6 * n + s->k->nwork + (n * n > 2 * n ? n * n : 2 * n) +
                 3 * na + na + na * na + 16;
     double *b = calloc(nd, sizeof *b);
     s->nd = nd;
@@ -527,7 +528,8 @@ static int allocate(fm_sim *s)
     s->Ck[0] = s->C = b, b += nf * nf;
     s->Ck[1] = b, b += nf * nf;
     s->Df = b, b += nf * nf;
-    s->J = b, b += 6 * n;
+    s->tcpJ = b, b += 12 + 6 * n;
+    s->J = s->tcpJ + 12;
     s->work = b, b += s->k->nwork;
     s->tmp = b, b += (n * n > 2 * n ? n * n : 2 * n);
     s->qt = b, b += na;
