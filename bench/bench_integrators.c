@@ -17,7 +17,8 @@
  * matrix built from M, the diagonal springs K and dampers D, reused while
  * its c = cj or 1/gamma stays within a factor 2):
  *   ida        IDA, BDF order <= 2 (as runtime/sim), residual form
- *              r = [q' - v ; M(q) v' + h - F]: M is only multiplied;
+ *              r = [q' - v ; M(q) v' + h - F] by the generated inverse
+ *              dynamics (O(n): M is formed only for the Newton matrix);
  *   ida5       the same, order <= 5;
  *   cvode2/5   CVODE BDF (order <= 2 / <= 5) on y' = [v ; M^-1 (F - h)]:
  *              a Cholesky of M in every right-hand side;
@@ -468,23 +469,29 @@ static SUNLinearSolver ls_new(run *R)
     return ls;
 }
 
-// IDA: r = [q' - v ; M_ff v' - g]
+// IDA: r = [q' - v ; (M a + h - F_gravity - F_spring - Q)_f] with a =
+// [v_f' ; 0 on the held motors]: the inverse dynamics kernel, O(n), as
+// runtime/sim (M is formed only for the Newton matrix)
 static int ida_res(sunrealtype t, N_Vector yv, N_Vector ypv, N_Vector rv,
                    void *ud)
 {
     run *R = ud;
     prob *P = R->P;
+    const fm_kernels *k = &P->m->flex;
     int nf = P->nf;
     const double *y = N_VGetArrayPointer(yv), *yp = N_VGetArrayPointer(ypv);
-    double *r = N_VGetArrayPointer(rv);
-    dynamics(P, t, y);
+    double *r = N_VGetArrayPointer(rv), *tau = P->Fg, on = force_share(P, t);
+    assemble(P, y);
+    memset(tau, 0, (size_t)P->n * sizeof *tau);
+    for (int i = 0; i < nf; i++)
+        tau[P->fdof[i]] = yp[nf + i];
+    k->inverse(P->q, P->qd, P->p, tau, P->w);
+    k->fn[FM_F_SPRING](P->q, P->qd, P->p, P->Fs, P->w);
+    P->ndyn++;
     for (int i = 0; i < nf; i++) {
-        double acc = 0;
-        const double *Mi = P->Mf + i * nf;
-        for (int j = 0; j < nf; j++)
-            acc += Mi[j] * yp[nf + j];
+        int fi = P->fdof[i];
         r[i] = yp[i] - y[nf + i];
-        r[nf + i] = acc - P->g[i];
+        r[nf + i] = tau[fi] - P->Fs[fi] - on * P->Qf[i];
     }
     return 0;
 }
