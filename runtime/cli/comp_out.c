@@ -854,9 +854,9 @@ static int plots(staged *st, const fm_comp_outputs *o, const char *csv,
             }
             const char *title[3] = {
                 "x against y: path sent and response per stage "
-                "(paper Fig. 4a)",
-                "entry into the material (Fig. 5a)",
-                "exit from the material (Fig. 5b)"};
+                "(paper Figs. 4a, 7a, 9b)",
+                "entry into the material (paper Figs. 5a, 8a)",
+                "exit from the material (paper Figs. 5b, 8b)"};
             double lo = 0, hi = 0;
             if (p == 1 && c->any)
                 lo = c->win_in[0], hi = c->win_in[1];

@@ -194,6 +194,20 @@ static int fill_meta(fm_model *m, const fm_topo *t, fm_error *err)
     return FM_OK;
 }
 
+// PREFIX_name of compiled code into *k; FM_FAIL and err if it is missing
+static int extra_kernel(const fm_load_opts *opts, void *code,
+                        const char *prefix, const char *name, fm_kernel *k,
+                        fm_error *err)
+{
+    char sym[FM_NAME_MAX + 32];
+    snprintf(sym, sizeof sym, "%s_%s", prefix, name);
+    if (!(*k = fm_compiled_kernel(opts->backend, code, sym))) {
+        fm_error_set(err, FM_FAIL, "generated code has no function %s", sym);
+        return FM_FAIL;
+    }
+    return FM_OK;
+}
+
 // generate one variant and compile it with the chosen backend
 static int build_variant(fm_model *m, const fm_topo *t, int rigid,
                          const fm_load_opts *opts, fm_load_stats *st,
@@ -231,44 +245,23 @@ static int build_variant(fm_model *m, const fm_topo *t, int rigid,
         rc = fm_compile_tcc(src, code.prefix, k->fn, &m->code[rigid], err);
     if (rc)
         goto done;
-    char fused[FM_NAME_MAX + 32];
-    snprintf(fused, sizeof fused, "%s_mass_h", code.prefix);
-    if (!(k->mass_h = fm_compiled_kernel(opts->backend, m->code[rigid],
-                                         fused))) {
-        fm_error_set(err, FM_FAIL, "generated code has no function %s",
-                     fused);
+    // the kernels beyond the quantities (forward only where generated)
+    k->forward = NULL;
+    if (extra_kernel(opts, m->code[rigid], code.prefix, "mass_h",
+                     &k->mass_h, err) ||
+        extra_kernel(opts, m->code[rigid], code.prefix, "tcp_pose_J",
+                     &k->tcp_pose_J, err) ||
+        extra_kernel(opts, m->code[rigid], code.prefix, "inverse",
+                     &k->inverse, err) ||
+        (code.has_forward &&
+         extra_kernel(opts, m->code[rigid], code.prefix, "forward",
+                      &k->forward, err))) {
         rc = FM_FAIL;
         goto done;
     }
     k->mass_h_ops = code.ops_mass_h;
-    snprintf(fused, sizeof fused, "%s_tcp_pose_J", code.prefix);
-    if (!(k->tcp_pose_J = fm_compiled_kernel(opts->backend, m->code[rigid],
-                                             fused))) {
-        fm_error_set(err, FM_FAIL, "generated code has no function %s",
-                     fused);
-        rc = FM_FAIL;
-        goto done;
-    }
     k->tcp_pose_J_ops = code.ops_tcp_pose_J;
-    snprintf(fused, sizeof fused, "%s_inverse", code.prefix);
-    if (!(k->inverse = fm_compiled_kernel(opts->backend, m->code[rigid],
-                                          fused))) {
-        fm_error_set(err, FM_FAIL, "generated code has no function %s",
-                     fused);
-        rc = FM_FAIL;
-        goto done;
-    }
     k->inverse_ops = code.ops_inverse;
-    snprintf(fused, sizeof fused, "%s_forward", code.prefix);
-    k->forward = NULL;
-    if (code.has_forward &&
-        !(k->forward = fm_compiled_kernel(opts->backend, m->code[rigid],
-                                          fused))) {
-        fm_error_set(err, FM_FAIL, "generated code has no function %s",
-                     fused);
-        rc = FM_FAIL;
-        goto done;
-    }
     k->forward_ops = code.ops_forward;
     k->ndof = code.ndof;
     k->nbody = code.nbody;
