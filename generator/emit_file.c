@@ -422,7 +422,9 @@ static int put_tcp_pose_J(FILE *f, const fm_dyn *d, const char *prefix,
     fm_ex *ex = emit_calloc(np + nj + 1, sizeof *ex, err);
     if (!ex)
         return FM_FAIL;
-    memcpy(ex, d->out[FM_TCP_POSE], np * sizeof *ex);
+    // a hand-made fm_dyn may lack either (memcpy(NULL) is UB)
+    if (np)
+        memcpy(ex, d->out[FM_TCP_POSE], np * sizeof *ex);
     if (nj)
         memcpy(ex + np, d->out[FM_J_TCP], nj * sizeof *ex);
     kspec ks = {"tcp_pose_J", "the TCP pose then its Jacobian in one call: "
