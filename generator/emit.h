@@ -42,6 +42,7 @@ typedef struct fm_code {
     fm_ops ops_mass_h;            /* PREFIX_mass_h: M and h in one call    */
     int nstmt_mass_h, nchunk_mass_h;
     fm_ops ops_tcp_pose_J;        /* PREFIX_tcp_pose_J: pose and J_tcp     */
+    int nstmt_tcp_pose_J, nchunk_tcp_pose_J;
     fm_ops ops_inverse;           /* PREFIX_inverse: M qdd + h - F_gravity */
     int nstmt_inverse, nchunk_inverse;
     int has_forward;              /* PREFIX_forward: qdd by articulated

@@ -868,6 +868,8 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
     if (fused.nwork > out->nwork)
         out->nwork = fused.nwork;
     out->ops_tcp_pose_J = tcp.ops;
+    out->nstmt_tcp_pose_J = tcp.nstmt;
+    out->nchunk_tcp_pose_J = tcp.nchunk;
     if (tcp.nwork > out->nwork)
         out->nwork = tcp.nwork;
     out->ops_inverse = inv.ops;

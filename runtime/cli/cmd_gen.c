@@ -53,6 +53,15 @@ static int write_file(const char *dir, const char *name, const char *text,
     return fm_out_commit(&o, err) ? FM_FAIL : FM_OK;
 }
 
+// one row of the op-count table on stderr
+static void put_row(const char *name, int entries, int nstmt, int nchunk,
+                    const fm_ops *o)
+{
+    fprintf(stderr, "  %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n", name,
+            entries, nstmt, nchunk, o->add, o->mul, o->div, o->trig,
+            o->other);
+}
+
 // generate one variant and write its two files
 static int gen_variant(const fm_topo *t, int rigid, const fm_emit_opts *opts,
                        const char *dir, fm_error *err)
@@ -79,10 +88,19 @@ static int gen_variant(const fm_topo *t, int rigid, const fm_emit_opts *opts,
                 "entries", "stmts", "chunks", "add", "mul", "div", "trig",
                 "other");
         for (int k = 0; k < FM_NQUANT; k++)
-            fprintf(stderr, "  %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n",
-                    fm_quantity_name[k], c.nout[k], c.nstmt[k], c.nchunk[k],
-                    c.ops[k].add, c.ops[k].mul, c.ops[k].div, c.ops[k].trig,
-                    c.ops[k].other);
+            put_row(fm_quantity_name[k], c.nout[k], c.nstmt[k], c.nchunk[k],
+                    &c.ops[k]);
+        // the fused and O(n) kernels (docs/generated-code.md)
+        int n = c.ndof;
+        put_row("mass_h", n * n + n, c.nstmt_mass_h, c.nchunk_mass_h,
+                &c.ops_mass_h);
+        put_row("tcp_pose_J", 12 + 6 * n, c.nstmt_tcp_pose_J,
+                c.nchunk_tcp_pose_J, &c.ops_tcp_pose_J);
+        put_row("inverse", n, c.nstmt_inverse, c.nchunk_inverse,
+                &c.ops_inverse);
+        if (c.has_forward)
+            put_row("forward", n, c.nstmt_forward, c.nchunk_forward,
+                    &c.ops_forward);
     }
     fm_code_free(&c);
     return rc;
