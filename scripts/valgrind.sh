@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Run every cmocka test executable, and the main commands, under valgrind's
 # memcheck: any error or leak fails.  Slow (tens of times slower than
-# native): run it by hand before a release, not in the timed suite.
+# native), so the tests run one valgrind per core; scripts/test.sh runs
+# this as its fourth stage.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -32,6 +33,18 @@ skip_reason() {
 }
 
 fail=0 passed=0 failed=0 skipped=0
+# one valgrind per core: each runs its process on one thread, so the
+# tests' runs are independent and may overlap (their logs are per test)
+workers=$(nproc)
+res=$(mktemp -d)
+vg_test() { # NAME EXE: "clean" or "FAILED" into $res/NAME
+  if "${vg[@]}" "$2" >/tmp/fm-valgrind-$1.log 2>&1; then
+    echo clean >"$res/$1"
+  else
+    echo FAILED >"$res/$1"
+  fi
+}
+running=0
 for t in "$b"/tests/test_*; do
   [ -x "$t" ] || continue
   name=$(basename "$t")
@@ -41,15 +54,26 @@ for t in "$b"/tests/test_*; do
     skipped=$((skipped + 1))
     continue
   fi
-  if "${vg[@]}" "$t" >/tmp/fm-valgrind-$name.log 2>&1; then
+  vg_test "$name" "$t" &
+  running=$((running + 1))
+  if [ "$running" -ge "$workers" ]; then
+    wait -n || true
+    running=$((running - 1))
+  fi
+done
+wait
+for r in "$res"/*; do
+  name=$(basename "$r")
+  if [ "$(cat "$r")" = clean ]; then
     echo "valgrind: $name clean" >&2
     passed=$((passed + 1))
   else
     echo "valgrind: $name FAILED (see /tmp/fm-valgrind-$name.log)" >&2
-    tail -30 /tmp/fm-valgrind-$name.log >&2
+    tail -30 "/tmp/fm-valgrind-$name.log" >&2
     fail=1 failed=$((failed + 1))
   fi
 done
+rm -rf "$res"
 tmp=$(mktemp -d)
 run() {
   if "${vg[@]}" "$b/flexmill" "$@" >"$tmp/log" 2>&1; then
