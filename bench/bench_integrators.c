@@ -480,6 +480,7 @@ static int ida_res(sunrealtype t, N_Vector yv, N_Vector ypv, N_Vector rv,
     const fm_kernels *k = &P->m->flex;
     int nf = P->nf;
     const double *y = N_VGetArrayPointer(yv), *yp = N_VGetArrayPointer(ypv);
+    // tau in the F_gravity buffer, which the residual form does not need
     double *r = N_VGetArrayPointer(rv), *tau = P->Fg, on = force_share(P, t);
     assemble(P, y);
     memset(tau, 0, (size_t)P->n * sizeof *tau);

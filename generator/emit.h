@@ -30,6 +30,25 @@
 
 #include "generator/dyn.h"
 
+/* the kernels beyond the quantities, in the order they are emitted
+ * (header comment above; docs/generated-code.md) */
+enum fm_extra {
+    FM_X_MASS_H,     /* [M | h] in one call                             */
+    FM_X_TCP_POSE_J, /* [tcp_pose | J_tcp] in one call                  */
+    FM_X_INVERSE,    /* M qdd + h - F_gravity, qdd in out               */
+    FM_X_FORWARD,    /* M^-1 (tau - h + F_gravity), tau in out          */
+    FM_NEXTRA
+};
+extern const char *const fm_extra_name[FM_NEXTRA]; /* "mass_h", ...    */
+
+typedef struct fm_code_extra {
+    int present;     /* emitted: inverse and forward need fm_dyn's inv and
+                        fwd (forward: none with mimic joints or a singular
+                        M), the others are always there               */
+    int nout, nstmt, nchunk;
+    fm_ops ops;
+} fm_code_extra;
+
 typedef struct fm_code {
     char prefix[FM_NAME_MAX + 8]; /* function prefix: model or model_rigid */
     char *c_src;                  /* owned, NUL-terminated                 */
@@ -39,16 +58,7 @@ typedef struct fm_code {
     fm_ops ops[FM_NQUANT];
     int nstmt[FM_NQUANT];         /* statements emitted per function       */
     int nchunk[FM_NQUANT];        /* static chunks per function            */
-    fm_ops ops_mass_h;            /* PREFIX_mass_h: M and h in one call    */
-    int nstmt_mass_h, nchunk_mass_h;
-    fm_ops ops_tcp_pose_J;        /* PREFIX_tcp_pose_J: pose and J_tcp     */
-    int nstmt_tcp_pose_J, nchunk_tcp_pose_J;
-    fm_ops ops_inverse;           /* PREFIX_inverse: M qdd + h - F_gravity */
-    int nstmt_inverse, nchunk_inverse;
-    int has_forward;              /* PREFIX_forward: qdd by articulated
-                                     bodies (none with mimic joints)       */
-    fm_ops ops_forward;
-    int nstmt_forward, nchunk_forward;
+    fm_code_extra extra[FM_NEXTRA]; /* the kernels beyond the quantities */
 } fm_code;
 
 typedef struct fm_emit_opts {

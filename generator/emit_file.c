@@ -187,6 +187,20 @@ static void put_crb_loop(FILE *f, const fm_dyn *d, int base, fm_ops *ops)
         }
 }
 
+const char *const fm_extra_name[FM_NEXTRA] = {"mass_h", "tcp_pose_J",
+                                              "inverse", "forward"};
+
+// the comment above each extra kernel's declaration in the header
+static const char *const extra_doc[FM_NEXTRA] = {
+    "/* M then h in one call, out = [M | h]: what they share is computed "
+    "once */\n",
+    "/* the TCP pose then J_tcp in one call, out = [tcp_pose | J_tcp] */\n",
+    "/* the inverse dynamics M(q) qdd + h(q,qd) - F_gravity(q) by "
+    "Newton-Euler:\n   qdd in out on entry, tau in out on return */\n",
+    "/* the forward dynamics M(q)^-1 (tau - h(q,qd) + F_gravity(q)) by the\n"
+    "   articulated-body algorithm: tau in out on entry, qdd in out on "
+    "return */\n"};
+
 // what one kernel computes: the expressions planned and where they go
 typedef struct kspec {
     const char *name;   /* suffix of the function: "mass", "mass_h"      */
@@ -545,9 +559,8 @@ static void put_limit_table(FILE *f, const fm_topo *t, const char *prefix)
 // the comment that opens both files: model, DOFs, parameters, op counts
 static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
                        const char *prefix, const char *file,
-                       const fn_stats *st, const fn_stats *fused,
-                       const fn_stats *inv, const fn_stats *fwd,
-                       const fn_stats *tcp, int nwork)
+                       const fn_stats *st, const fm_code_extra *x,
+                       int nwork)
 {
     fprintf(f, "/* %s: dynamics of the robot model \"%s\", kernels %s_*\n",
             file, t ? t->name : prefix, prefix);
@@ -599,22 +612,12 @@ static void put_header(FILE *f, const fm_topo *t, const fm_dyn *d,
                 fm_quantity_name[k], d->nout[k], st[k].nstmt, st[k].nchunk,
                 st[k].ops.add, st[k].ops.mul, st[k].ops.div, st[k].ops.trig,
                 st[k].ops.other);
-    fprintf(f, " * %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n", "mass_h",
-            d->nout[FM_MASS] + d->nout[FM_H], fused->nstmt, fused->nchunk,
-            fused->ops.add, fused->ops.mul, fused->ops.div, fused->ops.trig,
-            fused->ops.other);
-    fprintf(f, " * %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n", "tcp_pose_J",
-            d->nout[FM_TCP_POSE] + d->nout[FM_J_TCP], tcp->nstmt,
-            tcp->nchunk, tcp->ops.add, tcp->ops.mul, tcp->ops.div,
-            tcp->ops.trig, tcp->ops.other);
-    if (d->inv)
-        fprintf(f, " * %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n",
-                "inverse", d->ndof, inv->nstmt, inv->nchunk, inv->ops.add,
-                inv->ops.mul, inv->ops.div, inv->ops.trig, inv->ops.other);
-    if (d->fwd)
-        fprintf(f, " * %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n",
-                "forward", d->ndof, fwd->nstmt, fwd->nchunk, fwd->ops.add,
-                fwd->ops.mul, fwd->ops.div, fwd->ops.trig, fwd->ops.other);
+    for (int k = 0; k < FM_NEXTRA; k++)
+        if (x[k].present)
+            fprintf(f, " * %-10s %7d %6d %6d %7ld %7ld %5ld %5ld %5ld\n",
+                    fm_extra_name[k], x[k].nout, x[k].nstmt, x[k].nchunk,
+                    x[k].ops.add, x[k].ops.mul, x[k].ops.div, x[k].ops.trig,
+                    x[k].ops.other);
     fputs(" */", f);
 }
 
@@ -848,41 +851,33 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
             free(mb_close(&body));
             return FM_FAIL;
         }
-    fn_stats fused, inv, fwd, tcp;
-    memset(&tcp, 0, sizeof tcp);
-    memset(&fused, 0, sizeof fused);
-    memset(&inv, 0, sizeof inv);
-    memset(&fwd, 0, sizeof fwd);
-    if (put_mass_h(bf, d, prefix, max_stmts, expanded, &fused, err) ||
-        put_tcp_pose_J(bf, d, prefix, max_stmts, &tcp, err) ||
-        put_inverse(bf, d, prefix, max_stmts, &inv, err) ||
-        put_forward(bf, d, prefix, max_stmts, &fwd, err)) {
+    // the kernels beyond the quantities (enum fm_extra's order)
+    fn_stats xs[FM_NEXTRA];
+    memset(xs, 0, sizeof xs);
+    if (put_mass_h(bf, d, prefix, max_stmts, expanded, &xs[FM_X_MASS_H],
+                   err) ||
+        put_tcp_pose_J(bf, d, prefix, max_stmts, &xs[FM_X_TCP_POSE_J], err) ||
+        put_inverse(bf, d, prefix, max_stmts, &xs[FM_X_INVERSE], err) ||
+        put_forward(bf, d, prefix, max_stmts, &xs[FM_X_FORWARD], err)) {
         free(mb_close(&body));
         return FM_FAIL;
     }
     if (!mb_close(&body))
         return oom(err, prefix);
-    out->ops_mass_h = fused.ops;
-    out->nstmt_mass_h = fused.nstmt;
-    out->nchunk_mass_h = fused.nchunk;
-    if (fused.nwork > out->nwork)
-        out->nwork = fused.nwork;
-    out->ops_tcp_pose_J = tcp.ops;
-    out->nstmt_tcp_pose_J = tcp.nstmt;
-    out->nchunk_tcp_pose_J = tcp.nchunk;
-    if (tcp.nwork > out->nwork)
-        out->nwork = tcp.nwork;
-    out->ops_inverse = inv.ops;
-    out->nstmt_inverse = inv.nstmt;
-    out->nchunk_inverse = inv.nchunk;
-    if (inv.nwork > out->nwork)
-        out->nwork = inv.nwork;
-    out->has_forward = d->fwd != NULL;
-    out->ops_forward = fwd.ops;
-    out->nstmt_forward = fwd.nstmt;
-    out->nchunk_forward = fwd.nchunk;
-    if (fwd.nwork > out->nwork)
-        out->nwork = fwd.nwork;
+    int n = d->ndof;
+    int xout[FM_NEXTRA] = {d->nout[FM_MASS] + d->nout[FM_H],
+                           d->nout[FM_TCP_POSE] + d->nout[FM_J_TCP], n, n};
+    int xhas[FM_NEXTRA] = {1, 1, d->inv != NULL, d->fwd != NULL};
+    for (int k = 0; k < FM_NEXTRA; k++) {
+        fm_code_extra *x = &out->extra[k];
+        x->present = xhas[k];
+        x->nout = xout[k];
+        x->nstmt = xs[k].nstmt;
+        x->nchunk = xs[k].nchunk;
+        x->ops = xs[k].ops;
+        if (xs[k].nwork > out->nwork)
+            out->nwork = xs[k].nwork;
+    }
     for (int k = 0; k < FM_NQUANT; k++) {
         out->nout[k] = d->nout[k];
         out->ops[k] = st[k].ops;
@@ -904,14 +899,10 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
         for (int k = 0; k < FM_NQUANT; k++)
             fprintf(f, "#define %s_NOUT_%s %d\n", prefix, fm_quantity_name[k],
                     d->nout[k]);
-        fprintf(f, "#define %s_NOUT_mass_h %d\n", prefix,
-                d->nout[FM_MASS] + d->nout[FM_H]);
-        fprintf(f, "#define %s_NOUT_tcp_pose_J %d\n", prefix,
-                d->nout[FM_TCP_POSE] + d->nout[FM_J_TCP]);
-        if (d->inv)
-            fprintf(f, "#define %s_NOUT_inverse %d\n", prefix, d->ndof);
-        if (d->fwd)
-            fprintf(f, "#define %s_NOUT_forward %d\n", prefix, d->ndof);
+        for (int k = 0; k < FM_NEXTRA; k++)
+            if (out->extra[k].present)
+                fprintf(f, "#define %s_NOUT_%s %d\n", prefix,
+                        fm_extra_name[k], out->extra[k].nout);
         for (int i = 0; t && i < t->nparam; i++)
             fprintf(f, "#define %s_P_%s %d\n", prefix, t->param[i].name, i);
     }
@@ -921,27 +912,11 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
             fprintf(f, "/* %s */\nvoid %s_%s(const double *q, const double "
                        "*qd, const double *p,\n    double *out, double *w);\n",
                     quantity_doc[k], prefix, fm_quantity_name[k]);
-        fprintf(f, "/* M then h in one call, out = [M | h]: what they share "
-                   "is computed once */\nvoid %s_mass_h(const double *q, "
-                   "const double *qd, const double *p,\n    double *out, "
-                   "double *w);\n", prefix);
-        fprintf(f, "/* the TCP pose then J_tcp in one call, out = [tcp_pose "
-                   "| J_tcp] */\nvoid %s_tcp_pose_J(const double *q, "
-                   "const double *qd, const double *p,\n    double *out, "
-                   "double *w);\n", prefix);
-        if (d->inv)
-            fprintf(f, "/* the inverse dynamics M(q) qdd + h(q,qd) - "
-                       "F_gravity(q) by Newton-Euler:\n   qdd in out on "
-                       "entry, tau in out on return */\nvoid %s_inverse("
-                       "const double *q, const double *qd, const double "
-                       "*p,\n    double *out, double *w);\n", prefix);
-        if (d->fwd)
-            fprintf(f, "/* the forward dynamics M(q)^-1 (tau - h(q,qd) + "
-                       "F_gravity(q)) by the\n   articulated-body algorithm: "
-                       "tau in out on entry, qdd in out on return */\nvoid "
-                       "%s_forward(const double *q, const double *qd, "
-                       "const double *p,\n    double *out, double *w);\n",
-                    prefix);
+        for (int k = 0; k < FM_NEXTRA; k++)
+            if (out->extra[k].present)
+                fprintf(f, "%svoid %s_%s(const double *q, const double *qd, "
+                           "const double *p,\n    double *out, double *w);\n",
+                        extra_doc[k], prefix, fm_extra_name[k]);
         put_data_decls(f, prefix);
         put_limit_decls(f, t, prefix);
     }
@@ -962,13 +937,11 @@ static int emit_code(const fm_topo *t, const fm_dyn *d, const char *prefix,
         if (*g >= 'a' && *g <= 'z')
             *g -= 32;
     if (!rc && (f = mb_open(&hc)))
-        put_header(f, t, d, prefix, cname, st, &fused, &inv, &fwd, &tcp,
-                   out->nwork);
+        put_header(f, t, d, prefix, cname, st, out->extra, out->nwork);
     if (!rc && !mb_close(&hc))
         rc = oom(err, prefix);
     if (!rc && (f = mb_open(&hh)))
-        put_header(f, t, d, prefix, hname, st, &fused, &inv, &fwd, &tcp,
-                   out->nwork);
+        put_header(f, t, d, prefix, hname, st, out->extra, out->nwork);
     if (!rc && !mb_close(&hh))
         rc = oom(err, prefix);
 

@@ -66,9 +66,9 @@ typedef struct job {
     long nsteps;
 } job;
 
-// y_end, step, rtol, atol_v: 0 for the job's own
+// y_end, step, atol_v: 0 for the job's own
 static void job_load(job *j, const char *path, double y_end, double step,
-                     double rtol, double atol_v)
+                     double atol_v)
 {
     fm_error err = {0};
     if (fm_simjob_load(&j->sj, fm_test_src(path), &err))
@@ -81,8 +81,6 @@ static void job_load(job *j, const char *path, double y_end, double step,
     }
     if (step != 0)
         j->sj.job.step = step * M_PI / 180;
-    if (rtol != 0)
-        j->sj.rtol = rtol;
     if (atol_v != 0)
         j->sj.atol_v = atol_v;
     j->m = fm_model_load(j->sj.model_file,
@@ -126,10 +124,10 @@ static int node_after(const fm_traj *tr, double t)
 }
 
 static void check_job(const char *path, double y_end, double step,
-                      double rtol, double atol_v, long R, long kc)
+                      double atol_v, long R, long kc)
 {
     job j = {0};
-    job_load(&j, path, y_end, step, rtol, atol_v);
+    job_load(&j, path, y_end, step, atol_v);
     fm_error err = {0};
 
     // the job's nodes and one more on the curve at 60% of the pass, so
@@ -217,7 +215,7 @@ static void test_toolmass(void **state)
 {
     (void)state;
     check_job("tests/data/jobs/comp_toolmass_short.yaml", 0, step_deg(4), 0,
-              0, 500, getenv("FM_VALGRIND") ? 1000 : 4000);
+              500, getenv("FM_VALGRIND") ? 1000 : 4000);
 }
 
 static void test_planar(void **state)
@@ -228,7 +226,7 @@ static void test_planar(void **state)
     // velocity tolerance, not rtol (measured: 3e-8 m at 1e-8, 1.5e-7 m at
     // 1e-7, 7e-7 to 1e-6 m at 1e-6, the same for rtol 1e-5 to 1e-8), and
     // at 1e-6 it reached the 1e-6 m bound at valgrind's 12 deg steps
-    check_job("jobs/planar2r-face.yaml", 10e-3, step_deg(4), 0, 1e-7, 500,
+    check_job("jobs/planar2r-face.yaml", 10e-3, step_deg(4), 1e-7, 500,
               getenv("FM_VALGRIND") ? 1000 : 3000);
 }
 
@@ -237,8 +235,7 @@ static void test_not_at_restart(void **state)
 {
     (void)state;
     job j = {0};
-    job_load(&j, "tests/data/jobs/comp_toolmass_short.yaml", -4e-3, 0, 0,
-             0);
+    job_load(&j, "tests/data/jobs/comp_toolmass_short.yaml", -4e-3, 0, 0);
     fm_error err = {0};
     fm_simrun r;
     if (fm_simrun_init(&r, &j.sj, j.m, NULL, &err))

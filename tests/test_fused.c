@@ -215,10 +215,10 @@ static void test_models_loop_form(void **state)
             // sin/cos once: what both kernels call, the fused one calls
             // once (it needs no other), so strictly fewer where both do
             long tm = c.ops[FM_MASS].trig, th = c.ops[FM_H].trig;
-            assert_true(c.ops_mass_h.trig >= (tm > th ? tm : th));
-            assert_true(c.ops_mass_h.trig <= tm + th);
+            assert_true(c.extra[FM_X_MASS_H].ops.trig >= (tm > th ? tm : th));
+            assert_true(c.extra[FM_X_MASS_H].ops.trig <= tm + th);
             if (tm > 0 && th > 0)
-                assert_true(c.ops_mass_h.trig < tm + th);
+                assert_true(c.extra[FM_X_MASS_H].ops.trig < tm + th);
             fm_compiled_free(FM_BACKEND_TCC, code);
             free(src);
             fm_code_free(&c);

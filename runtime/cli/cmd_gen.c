@@ -91,16 +91,10 @@ static int gen_variant(const fm_topo *t, int rigid, const fm_emit_opts *opts,
             put_row(fm_quantity_name[k], c.nout[k], c.nstmt[k], c.nchunk[k],
                     &c.ops[k]);
         // the fused and O(n) kernels (docs/generated-code.md)
-        int n = c.ndof;
-        put_row("mass_h", n * n + n, c.nstmt_mass_h, c.nchunk_mass_h,
-                &c.ops_mass_h);
-        put_row("tcp_pose_J", 12 + 6 * n, c.nstmt_tcp_pose_J,
-                c.nchunk_tcp_pose_J, &c.ops_tcp_pose_J);
-        put_row("inverse", n, c.nstmt_inverse, c.nchunk_inverse,
-                &c.ops_inverse);
-        if (c.has_forward)
-            put_row("forward", n, c.nstmt_forward, c.nchunk_forward,
-                    &c.ops_forward);
+        for (int k = 0; k < FM_NEXTRA; k++)
+            if (c.extra[k].present)
+                put_row(fm_extra_name[k], c.extra[k].nout, c.extra[k].nstmt,
+                        c.extra[k].nchunk, &c.extra[k].ops);
     }
     fm_code_free(&c);
     return rc;

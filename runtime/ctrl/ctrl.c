@@ -25,7 +25,7 @@ int fm_ctrl_init(fm_ctrl *c, const fm_model *m, const double *p,
     c->m = m;
     c->p = p;
     c->kp = malloc((2 * n + 1) * sizeof *c->kp);
-    c->buf = calloc(n * n + 3 * n + m->rigid.nwork + 1, sizeof *c->buf);
+    c->buf = calloc(m->rigid.nwork + 1, sizeof *c->buf);
     if (!c->kp || !c->buf) {
         fm_ctrl_free(c);
         fm_error_set(err, FM_FAIL, "out of memory (controller)");
@@ -50,26 +50,12 @@ void fm_ctrl_torque(fm_ctrl *c, const double *qt, const double *qdt,
 {
     const fm_kernels *k = &c->m->rigid;
     int n = k->ndof;
-    double *Mh = c->buf, *h = Mh + n * n, *Fg = h + n, *a = Fg + n;
-    double *w = a + n;
-    if (!Mr) { // the inverse dynamics alone, in O(n)
-        for (int i = 0; i < n; i++)
-            u[i] = qddt[i] + c->kd[i] * (qdt[i] - qda[i]) +
-                   c->kp[i] * (qt[i] - qa[i]);
-        k->inverse(qa, qda, c->p, u, w);
-        return;
-    }
-    k->mass_h(qa, qda, c->p, Mh, w);
-    k->fn[FM_F_GRAVITY](qa, NULL, c->p, Fg, w);
+    // the law is the rigid model's inverse dynamics at the commanded
+    // acceleration: one O(n) kernel, M_r only when the caller wants it
     for (int i = 0; i < n; i++)
-        a[i] = qddt[i] + c->kd[i] * (qdt[i] - qda[i]) +
+        u[i] = qddt[i] + c->kd[i] * (qdt[i] - qda[i]) +
                c->kp[i] * (qt[i] - qa[i]);
-    for (int i = 0; i < n; i++) {
-        double s = h[i] - Fg[i];
-        for (int j = 0; j < n; j++)
-            s += Mh[i * n + j] * a[j];
-        u[i] = s;
-    }
+    k->inverse(qa, qda, c->p, u, c->buf);
     if (Mr)
-        memcpy(Mr, Mh, n * n * sizeof *Mr);
+        k->fn[FM_MASS](qa, NULL, c->p, Mr, c->buf);
 }

@@ -97,15 +97,16 @@ typedef struct fm_ctrl {
     const fm_model *m;
     const double *p;   /* parameters (borrowed) */
     double *kp, *kd;   /* nact gains: 1/s^2 and 1/s                  */
-    double *buf;       /* M_r | h_r, F_g,r, work                      */
+    double *buf;       /* the kernels' work array                   */
 } fm_ctrl;
 
 int fm_ctrl_init(fm_ctrl *c, const fm_model *m, const double *p,
                  const double *kp, const double *kd, fm_error *err);
 void fm_ctrl_free(fm_ctrl *c);
 
-/* the motor torques u (nact) for targets q_t, qd_t, qdd_t and measured
- * q_a, qd_a (rigid DOF order); Mr (may be NULL) receives M_r(q_a) */
+/* the motor torques u (nact, apart from the inputs) for targets q_t,
+ * qd_t, qdd_t and measured q_a, qd_a (rigid DOF order); Mr (may be NULL)
+ * receives M_r(q_a) */
 void fm_ctrl_torque(fm_ctrl *c, const double *qt, const double *qdt,
                     const double *qddt, const double *qa, const double *qda,
                     double *u, double *Mr);

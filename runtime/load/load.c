@@ -245,24 +245,21 @@ static int build_variant(fm_model *m, const fm_topo *t, int rigid,
         rc = fm_compile_tcc(src, code.prefix, k->fn, &m->code[rigid], err);
     if (rc)
         goto done;
-    // the kernels beyond the quantities (forward only where generated)
-    k->forward = NULL;
-    if (extra_kernel(opts, m->code[rigid], code.prefix, "mass_h",
-                     &k->mass_h, err) ||
-        extra_kernel(opts, m->code[rigid], code.prefix, "tcp_pose_J",
-                     &k->tcp_pose_J, err) ||
-        extra_kernel(opts, m->code[rigid], code.prefix, "inverse",
-                     &k->inverse, err) ||
-        (code.has_forward &&
-         extra_kernel(opts, m->code[rigid], code.prefix, "forward",
-                      &k->forward, err))) {
-        rc = FM_FAIL;
-        goto done;
+    // the kernels beyond the quantities: all but forward are always there
+    fm_kernel *xfn[FM_NEXTRA] = {&k->mass_h, &k->tcp_pose_J, &k->inverse,
+                                 &k->forward};
+    fm_ops *xops[FM_NEXTRA] = {&k->mass_h_ops, &k->tcp_pose_J_ops,
+                               &k->inverse_ops, &k->forward_ops};
+    for (int x = 0; x < FM_NEXTRA; x++) {
+        *xfn[x] = NULL;
+        *xops[x] = code.extra[x].ops;
+        if ((code.extra[x].present || x != FM_X_FORWARD) &&
+            extra_kernel(opts, m->code[rigid], code.prefix, fm_extra_name[x],
+                         xfn[x], err)) {
+            rc = FM_FAIL;
+            goto done;
+        }
     }
-    k->mass_h_ops = code.ops_mass_h;
-    k->tcp_pose_J_ops = code.ops_tcp_pose_J;
-    k->inverse_ops = code.ops_inverse;
-    k->forward_ops = code.ops_forward;
     k->ndof = code.ndof;
     k->nbody = code.nbody;
     k->nwork = code.nwork;

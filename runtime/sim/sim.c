@@ -42,15 +42,15 @@ struct fm_sim {
     int *act;              /* na: plant DOF of actuated DOF i            */
     int *pres;             /* n: 1 if the DOF is prescribed              */
     double *q, *v, *a;     /* n: assembled full vectors                  */
-    double *Mh, *tau, *Fs, *G; /* M (n n + n); M a + h - F_g, forces (n) */
+    double *M, *tau, *Fs, *G; /* M (n n); M a + h - F_g, forces (n)     */
     double *Q, *Q0, *Q1;   /* n: the applied wrench's generalized force,
                               that of the last two accepted steps        */
     double *Ks, *Ds;       /* n n: -dF_spring/dq, -dF_spring/dqd         */
     double *S, *C, *Df;    /* nf nf: the factor in use, its cj M + D, D   */
     double *Sk[2], *Ck[2]; /* nf nf: two factors (for two values of cj)
                               and their cj M_ff + D_ff                    */
-    double *J, *work, *tmp;
-    double *tcpJ;          /* 12 + 6 n: [TCP pose | J], J points in it  */
+    double *tcp, *J;       /* 12 + 6 n: [TCP pose | J] (tcp_pose_J)    */
+    double *work, *tmp;
     /* controller */
     fm_ik ik;
     fm_ctrl ctrl;
@@ -72,7 +72,7 @@ struct fm_sim {
     fm_mill *mill;
     double R_pl[9], t_pl[3];
     /* the accepted state */
-    double t, tcp[12], wrench[6];
+    double t, wrench[6];
     int engaged;
     fm_sim_stats st;
     /* the gains: cfg's point here, as a checkpoint outlives the caller's
@@ -259,14 +259,14 @@ static int ls_setup(fm_sim *s, double cj, int k)
         return -1;
     assemble(s, N_VGetArrayPointer(ycur), NULL);
     int n = s->n, nf = s->nf, info = 0;
-    s->k->fn[FM_MASS](s->q, NULL, s->c.param, s->Mh, s->work);
+    s->k->fn[FM_MASS](s->q, NULL, s->c.param, s->M, s->work);
     double *Kf = s->tmp;
     s->S = s->Sk[k];
     s->C = s->Ck[k];
     stiff_blocks(s, Kf, s->Df);
     for (int i = 0; i < nf; i++)
         for (int j = 0; j < nf; j++) {
-            double m = s->Mh[s->free_dof[i] * n + s->free_dof[j]];
+            double m = s->M[s->free_dof[i] * n + s->free_dof[j]];
             double c = cj * m + s->Df[i * nf + j];
             s->C[i * nf + j] = c;
             s->S[i * nf + j] = cj * c + Kf[i * nf + j];
@@ -372,8 +372,7 @@ static void tcp_and_wrench(fm_sim *s, int cut)
 {
     int n = s->n;
     const double *p = s->c.param;
-    s->k->tcp_pose_J(s->q, NULL, p, s->tcpJ, s->work);
-    memcpy(s->tcp, s->tcpJ, sizeof s->tcp);
+    s->k->tcp_pose_J(s->q, NULL, p, s->tcp, s->work);
     double W[6];
     memcpy(W, s->c.ext_wrench, sizeof W);
     if (!s->c.eq_wrench && s->statics)
@@ -499,7 +498,7 @@ static void ida_error(int code, const char *module, const char *fn,
 static int allocate(fm_sim *s)
 {
     int n = s->n, na = s->na, nf = s->nf;
-    size_t nd = 3 * n + (n * n + n) + 6 * n + 2 * n * n + 5 * nf * nf +
+    size_t nd = 3 * n + n * n + 6 * n + 2 * n * n + 5 * nf * nf +
                 12 + 6 * n + s->k->nwork + (n * n > 2 * n ? n * n : 2 * n) +
                 3 * na + na + na * na + 16;
     double *b = calloc(nd, sizeof *b);
@@ -514,7 +513,7 @@ static int allocate(fm_sim *s)
     s->q = b, b += n;
     s->v = b, b += n;
     s->a = b, b += n;
-    s->Mh = b, b += n * n + n;
+    s->M = b, b += n * n;
     s->tau = b, b += n;
     s->Fs = b, b += n;
     s->G = b, b += n;
@@ -528,8 +527,8 @@ static int allocate(fm_sim *s)
     s->Ck[0] = s->C = b, b += nf * nf;
     s->Ck[1] = b, b += nf * nf;
     s->Df = b, b += nf * nf;
-    s->tcpJ = b, b += 12 + 6 * n;
-    s->J = s->tcpJ + 12;
+    s->tcp = b, b += 12 + 6 * n;
+    s->J = s->tcp + 12;
     s->work = b, b += s->k->nwork;
     s->tmp = b, b += (n * n > 2 * n ? n * n : 2 * n);
     s->qt = b, b += na;
@@ -562,10 +561,9 @@ static int check_cfg(const fm_sim_cfg *c, fm_error *err)
                      "target and initial guess are required");
         return FM_BADINPUT;
     }
-    if (!m->flex.mass_h || !m->rigid.mass_h || !m->flex.inverse ||
-        !m->rigid.inverse) {
+    if (!m->flex.inverse || !m->rigid.inverse) {
         fm_error_set(err, FM_BADINPUT, "simulation: the model's code has "
-                     "no mass_h or inverse kernel: regenerate it");
+                     "no inverse dynamics kernel: regenerate it");
         return FM_BADINPUT;
     }
     if (m->nact < 1 || m->nact > FM_SIM_MAXACT) {
@@ -715,10 +713,10 @@ fm_sim *fm_sim_new(const fm_sim_cfg *cfg, fm_error *err)
         double *r = s->tmp, *Mff = s->S;
         int one = 1, info = 0;
         dyn_residual(s, r); // with a_f = 0: r = (M_fp a_p + h - G)_f
-        s->k->fn[FM_MASS](s->q, NULL, cfg->param, s->Mh, s->work);
+        s->k->fn[FM_MASS](s->q, NULL, cfg->param, s->M, s->work);
         for (int i = 0; i < nf; i++)
             for (int j = 0; j < nf; j++)
-                Mff[i * nf + j] = s->Mh[s->free_dof[i] * s->n +
+                Mff[i * nf + j] = s->M[s->free_dof[i] * s->n +
                                         s->free_dof[j]];
         dpotrf_("L", &nf, Mff, &nf, &info);
         if (info) {
@@ -898,7 +896,6 @@ fm_sim *fm_sim_clone(const fm_sim *src, fm_error *err)
     memcpy(s->R_pl, src->R_pl, sizeof s->R_pl);
     memcpy(s->t_pl, src->t_pl, sizeof s->t_pl);
     s->t = src->t;
-    memcpy(s->tcp, src->tcp, sizeof s->tcp);
     memcpy(s->wrench, src->wrench, sizeof s->wrench);
     s->engaged = src->engaged;
     s->st = src->st;
