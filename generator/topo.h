@@ -147,6 +147,17 @@ typedef struct fm_urdf_opts {
     enum fm_urdf_inertia inertia;
     const fm_urdf_freeze *freeze;
     int nfreeze;
+    /* links without an <inertial> get one from their collision geometry
+     * (box, cylinder, sphere, STL or OBJ mesh) at a uniform density: when
+     * no moving link has one (a kinematics-only file), or for every such
+     * link with geometry_all; never with FM_URDF_STRICT */
+    double density;           /* kg/m^3; 0: 1000, MuJoCo's default         */
+    int geometry_all;
+    /* where package://PKG/... meshes are looked for, before
+     * ROS_PACKAGE_PATH and the directories above the URDF: DIR/PKG/...,
+     * or DIR/... when DIR is named PKG */
+    const char *const *package_path;
+    int npackage_path;
     /* every rename, default and warning, one line each ("file:line:col:
      * ..." when it has a place); may be NULL */
     void (*note)(void *ctx, const char *msg);

@@ -28,10 +28,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "base/ident.h"
 #include "base/num.h"
 #include "base/out.h"
+#include "generator/massprops.h"
 #include "generator/model_int.h"
 
 /* body names leave room for derived names (k_NAME_z, friction_NAME) */
@@ -74,9 +76,10 @@ typedef struct ujoint {
     char *mimic_raw;          /* leader's name as in the file (owned)     */
     int leader;               /* resolved to a joint that is no mimic     */
     double mult, off;
-    /* --freeze, or the frozen leader of a mimic */
+    /* --freeze, or the frozen leader of a mimic, or a DOF moving nothing */
     int frozen;
     double value;
+    const char *why_frozen;   /* for the YAML's comment                  */
     /* from the overlay */
     int unactuated;
     double k, d, armature;
@@ -466,18 +469,9 @@ static int read_inertial(uread *u, xmlNode *ln, ulink *l)
 static void rotate_inertia(ulink *l)
 {
     const double *I = l->Ifile;
-    double R[9], A[9] = {I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2]};
-    double B[9];
+    double R[9], out[6];
     fm_rpy_to_rot(l->inertial_rpy, R);
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) {
-            double s = 0;
-            for (int k = 0; k < 3; k++)
-                for (int m = 0; m < 3; m++)
-                    s += R[3 * i + k] * A[3 * k + m] * R[3 * j + m];
-            B[3 * i + j] = s;
-        }
-    double out[6] = {B[0], B[4], B[8], B[1], B[2], B[5]};
+    fm_inertia_rotate(R, I, out);
     double tr = fabs(I[0]) + fabs(I[1]) + fabs(I[2]);
     for (int i = 0; i < 6; i++)
         l->I[i] = fabs(out[i]) < 1e-14 * tr ? 0.0 : out[i];
@@ -858,6 +852,7 @@ static int apply_freezes(uread *u)
                         j->utype == UJ_FLOATING ? "floating" : "planar");
         j->frozen = 1;
         j->value = fz->value;
+        j->why_frozen = "--freeze";
         if ((j->limits & FM_LIMIT_POS) &&
             (fz->value < j->lo || fz->value > j->hi))
             unote(u, j->node, "warning: --freeze %s: %g is outside the "
@@ -920,6 +915,8 @@ static int resolve_mimics(uread *u)
         if (r->frozen || m == 0) {
             j->frozen = 1;
             j->value = m * (r->frozen ? r->value : 0) + o;
+            j->why_frozen = m == 0 ? "a mimic with multiplier 0"
+                                   : "a mimic of a frozen joint";
             unote(u, j->mimic_node, "note: joint '%s' mimics %s '%.80s': "
                   "frozen at %g", j->raw, m == 0 ? "with multiplier 0"
                   : "frozen", r->raw, j->value);
@@ -1136,7 +1133,47 @@ static void mark_subtree(const uread *u, int li, char *in)
             mark_subtree(u, u->joint[j].child, in);
 }
 
-// a DOF that moves no mass makes M singular: refuse it, naming the joint
+// a DOF that moves nothing has no dynamics, and M a zero row and column:
+// welded at 0 (or the nearest limit) with its mimics, which changes no
+// other entry of M.  A spring the overlay asked for is refused instead.
+static int freeze_massless(uread *u, int k)
+{
+    ujoint *j = &u->joint[k];
+    const char *strict = u->o->inertia == FM_URDF_STRICT ? " (--strict)"
+                                                          : "";
+    if (strict[0] || j->unactuated || j->flex != YFLEX_NONE)
+        return uerr(u, j->node, "joint '%.80s' moves no mass and no "
+                    "inertia (link '%.80s' and what hangs from it have no "
+                    "<inertial> with a mass): M would be singular%s; weld "
+                    "it with --freeze %.80s, or give the links an "
+                    "<inertial>", j->raw, u->link[j->child].raw,
+                    strict[0] ? strict : " (the overlay makes it flexible)",
+                    j->raw);
+    double v = 0;
+    if (j->limits & FM_LIMIT_POS)
+        v = fmin(fmax(v, j->lo), j->hi);
+    j->frozen = 1;
+    j->value = v;
+    j->why_frozen = "it moves no mass";
+    unote(u, j->node, "warning: joint '%s' moves no mass and no inertia "
+          "(link '%s' and what hangs from it have no <inertial> with a "
+          "mass), so M would be singular: frozen at %g, which changes no "
+          "other entry of M (--strict refuses it; an <inertial> keeps it)",
+          j->raw, u->link[j->child].raw, v);
+    for (int m = 0; m < u->njoint; m++) {
+        ujoint *f = &u->joint[m];
+        if (f->leader != k || f->frozen)
+            continue;
+        f->frozen = 1;
+        f->value = f->mult * v + f->off;
+        f->why_frozen = "a mimic of a frozen joint";
+        unote(u, f->mimic_node, "note: joint '%s' mimics '%s': frozen at "
+              "%g", f->raw, j->raw, f->value);
+    }
+    return 0;
+}
+
+// every DOF must move a mass, or M is singular: freeze those that do not
 static int check_moved_mass(uread *u, int root)
 {
     char *in = malloc(u->nlink + 1);
@@ -1146,11 +1183,14 @@ static int check_moved_mass(uread *u, int root)
     }
     int rc = 0, any = 0;
     for (int i = 0; i < u->nlink; i++)
-        any |= i != root && u->link[i].mass > 0;
+        any |= i != root && u->link[i].mass > 0 && link_moves(u, i);
     if (!any)
-        rc = uerr(u, u->link[root].node, "no link but the root has a mass "
-                  "(an <inertial>): the file describes the robot's "
-                  "kinematics only, and dynamics need its inertias");
+        rc = uerr(u, u->link[root].node, "no moving link has a mass (an "
+                  "<inertial>)%s: the file describes the robot's "
+                  "kinematics only, and dynamics need its inertias",
+                  u->o->inertia == FM_URDF_STRICT ? ", and --strict "
+                  "estimates none from geometry" : " or collision geometry "
+                  "to estimate one from");
     for (int k = 0; k < u->njoint && !rc; k++) {
         const ujoint *j = &u->joint[k];
         if (!is_dof(j) || j->armature > 0)
@@ -1164,14 +1204,255 @@ static int check_moved_mass(uread *u, int root)
         for (int i = 0; i < u->nlink; i++)
             moved |= in[i] && u->link[i].mass > 0;
         if (!moved)
-            rc = uerr(u, j->node, "joint '%.80s' moves no mass and no "
-                      "inertia (link '%.80s' and what hangs from it have "
-                      "no <inertial> with a mass): M would be singular; "
-                      "weld it with --freeze %.80s, or give the links an "
-                      "<inertial>", j->raw, u->link[j->child].raw, j->raw);
+            rc = freeze_massless(u, k);
     }
     free(in);
     return rc;
+}
+
+//---- inertia from geometry ----
+
+#define UDENSITY 1000.0 /* kg/m^3: MuJoCo's default (water) */
+
+static int readable(const char *path)
+{
+    return access(path, R_OK) == 0;
+}
+
+// out = a/b/c (empty parts skipped); 1 if readable, else noted in tried
+static int try_path(const char *a, const char *b, const char *c, char *out,
+                    size_t n, char *tried, size_t tn)
+{
+    snprintf(out, n, "%s%s%s%s%s", a, b[0] ? "/" : "", b, c[0] ? "/" : "",
+             c);
+    if (readable(out))
+        return 1;
+    add_comment(tried, tn, "%s", out);
+    return 0;
+}
+
+// the last component of directory d
+static const char *last_part(const char *d, char *buf, size_t n)
+{
+    snprintf(buf, n, "%s", d);
+    size_t len = strlen(buf);
+    while (len > 1 && buf[len - 1] == '/')
+        buf[--len] = 0;
+    const char *s = strrchr(buf, '/');
+    return s ? s + 1 : buf;
+}
+
+// package PKG under d: d/PKG/rest, or d/rest when d is PKG itself
+static int try_pkg_dir(const char *d, const char *pkg, const char *rest,
+                       char *out, size_t n, char *tried, size_t tn)
+{
+    char b[1024];
+    if (!d[0])
+        return 0;
+    return try_path(d, pkg, rest, out, n, tried, tn) ||
+           (strcmp(last_part(d, b, sizeof b), pkg) == 0 &&
+            try_path(d, "", rest, out, n, tried, tn));
+}
+
+// package://PKG/rest: the --package-path directories, ROS_PACKAGE_PATH,
+// then the URDF's directory and up to three above it (a ROS package's
+// urdf/ directory, its workspace)
+static int find_package(uread *u, const char *pkg, const char *rest,
+                        char *out, size_t n, char *tried, size_t tn)
+{
+    for (int i = 0; i < u->o->npackage_path; i++)
+        if (try_pkg_dir(u->o->package_path[i], pkg, rest, out, n, tried,
+                        tn))
+            return 1;
+    const char *env = getenv("ROS_PACKAGE_PATH");
+    for (const char *p = env; p && *p; ) {
+        const char *e = strchr(p, ':');
+        size_t len = e ? (size_t)(e - p) : strlen(p);
+        char d[1024];
+        snprintf(d, sizeof d, "%.*s", (int)len, p);
+        if (try_pkg_dir(d, pkg, rest, out, n, tried, tn))
+            return 1;
+        p = e ? e + 1 : p + len;
+    }
+    char d[4096];
+    if (!realpath(u->path, d))
+        return 0;
+    for (int up = 0; up < 4; up++) {
+        char *s = strrchr(d, '/');
+        if (!s || s == d)
+            break;
+        *s = 0; // the directory above
+        if (try_pkg_dir(d, pkg, rest, out, n, tried, tn))
+            return 1;
+    }
+    return 0;
+}
+
+// a <mesh filename> to a readable file: package://, file://, absolute, or
+// relative to the URDF's directory
+static int find_mesh(uread *u, const char *uri, char *out, size_t n,
+                     char *tried, size_t tn)
+{
+    if (strncmp(uri, "package://", 10) == 0) {
+        const char *pkg = uri + 10, *slash = strchr(pkg, '/');
+        char name[256];
+        if (!slash || slash == pkg || (size_t)(slash - pkg) >= sizeof name)
+            return 0;
+        snprintf(name, sizeof name, "%.*s", (int)(slash - pkg), pkg);
+        return find_package(u, name, slash + 1, out, n, tried, tn);
+    }
+    if (strncmp(uri, "file://", 7) == 0)
+        return try_path(uri + 7, "", "", out, n, tried, tn);
+    if (strstr(uri, "://")) {
+        add_comment(tried, tn, "a URI scheme other than package:// and "
+                    "file://");
+        return 0;
+    }
+    if (uri[0] == '/')
+        return try_path(uri, "", "", out, n, tried, tn);
+    char d[1024];
+    snprintf(d, sizeof d, "%s", u->path);
+    char *s = strrchr(d, '/');
+    if (s)
+        *s = 0;
+    return try_path(s ? d : ".", "", uri, out, n, tried, tn);
+}
+
+// a positive number attribute (sizes of the primitives)
+static int size_attr(uread *u, xmlNode *n, const char *name, double *v,
+                     int len)
+{
+    if (num_attr(u, n, name, v, len, 0))
+        return -1;
+    for (int i = 0; i < len; i++)
+        if (v[i] < 0)
+            return uerr(u, n, "<%s %s>: a negative size",
+                        (const char *)n->name, name);
+    return 0;
+}
+
+// one <collision> or <visual> of link l: its solid in the link's frame
+static int shape_props(uread *u, const ulink *l, xmlNode *e, double rho,
+                       fm_massprops *p)
+{
+    double xyz[3], rpy[3], v[3];
+    if (read_origin(u, e, xyz, rpy))
+        return -1;
+    xmlNode *g = child_elem(e, "geometry"), *s = NULL;
+    for (xmlNode *c = g ? g->children : NULL; c && !s; c = c->next)
+        if (c->type == XML_ELEMENT_NODE)
+            s = c;
+    if (!s)
+        return uerr(u, e, "link '%.80s': <%s> without a <geometry> shape",
+                    l->raw, (const char *)e->name);
+    if (is_elem(s, "box")) {
+        if (size_attr(u, s, "size", v, 3))
+            return -1;
+        fm_mp_box(rho, v, p);
+    } else if (is_elem(s, "cylinder")) {
+        if (size_attr(u, s, "radius", v, 1) ||
+            size_attr(u, s, "length", v + 1, 1))
+            return -1;
+        fm_mp_cylinder(rho, v[0], v[1], p);
+    } else if (is_elem(s, "sphere")) {
+        if (size_attr(u, s, "radius", v, 1))
+            return -1;
+        fm_mp_sphere(rho, v[0], p);
+    } else if (is_elem(s, "mesh")) {
+        double scale[3] = {1, 1, 1};
+        if (num_attr(u, s, "scale", scale, 3, 1))
+            return -1;
+        char *uri = attr(s, "filename");
+        if (!uri)
+            return uerr(u, s, "<mesh> needs the attribute 'filename'");
+        char path[4096], tried[1024] = "";
+        int found = find_mesh(u, uri, path, sizeof path, tried, sizeof tried);
+        fm_error me = {0};
+        int flipped = 0, rc = 0;
+        if (!found)
+            rc = uerr(u, s, "link '%.80s' has no <inertial>, and its mesh "
+                      "'%.200s' is not found (tried %s): give "
+                      "--package-path DIR (the directory holding the "
+                      "package), or the link an <inertial>", l->raw, uri,
+                      tried[0] ? tried : "nothing");
+        else if (fm_mp_mesh(path, scale, rho, p, &flipped, &me))
+            rc = uerr(u, s, "link '%.80s' has no <inertial>, and its mesh "
+                      "gives none: %s", l->raw, me.msg);
+        else if (flipped)
+            unote(u, s, "note: link '%s': the triangles of mesh '%s' face "
+                  "inward: taken as the solid they bound", l->raw, uri);
+        xmlFree(uri);
+        if (rc)
+            return rc;
+    } else {
+        return uerr(u, s, "link '%.80s': unknown geometry <%.40s>", l->raw,
+                    (const char *)s->name);
+    }
+    fm_mp_place(p, xyz, rpy);
+    return 0;
+}
+
+// links without an <inertial> get one from their collision geometry (or
+// visual, if they have none) when no moving link has one, or with
+// geometry_all; welded links cannot reach M and keep none
+static int geometry_inertias(uread *u, int root)
+{
+    if (u->o->inertia == FM_URDF_STRICT)
+        return 0;
+    int any = 0, nest = 0;
+    for (int i = 0; i < u->nlink; i++)
+        any |= i != root && u->link[i].mass > 0 && link_moves(u, i);
+    if (any && !u->o->geometry_all)
+        return 0;
+    double rho = u->o->density > 0 ? u->o->density : UDENSITY;
+    for (int i = 0; i < u->nlink; i++) {
+        ulink *l = &u->link[i];
+        if (i == root || l->mass_node || !link_moves(u, i))
+            continue;
+        const char *src = child_elem(l->node, "collision") ? "collision"
+                          : "visual";
+        fm_massprops acc, p;
+        memset(&acc, 0, sizeof acc);
+        int nshape = 0;
+        for (xmlNode *e = l->node->children; e; e = e->next) {
+            if (!is_elem(e, src))
+                continue;
+            if (shape_props(u, l, e, rho, &p))
+                return -1;
+            fm_mp_add(&acc, &p);
+            nshape++;
+        }
+        if (!(acc.mass > 0))
+            continue; // no geometry, or of no volume: a massless frame
+        // the rounding of rotations and sums, snapped to zero
+        double tr = acc.I[0] + acc.I[1] + acc.I[2];
+        for (int k = 0; k < 6; k++)
+            if (fabs(acc.I[k]) < 1e-14 * tr)
+                acc.I[k] = 0;
+        l->mass = acc.mass;
+        memcpy(l->com, acc.com, sizeof l->com);
+        memcpy(l->I, acc.I, sizeof l->I);
+        memcpy(l->Ifile, acc.I, sizeof l->Ifile);
+        l->has_inertia = 1;
+        const char *why;
+        l->unchecked = fm_inertia_check(l->I, &why) != 0;
+        unote(u, l->node, "warning: link '%s' has no <inertial>: %.4g kg "
+              "at (%.4g, %.4g, %.4g) m, estimated from its %s geometry "
+              "(%d shape%s) at %g kg/m^3 (--density); an <inertial> gives "
+              "the real values", l->raw, acc.mass, acc.com[0], acc.com[1],
+              acc.com[2], src, nshape, nshape > 1 ? "s" : "", rho);
+        add_comment(l->comment, sizeof l->comment, "no URDF inertial: "
+                    "estimated from its %s geometry at %g kg/m^3", src, rho);
+        nest++;
+    }
+    if (nest && !any)
+        unote(u, u->link[root].node, "warning: no moving link has an "
+              "<inertial> (the file describes the kinematics only): %d "
+              "link%s get%s mass and inertia from %s geometry at a "
+              "uniform %g kg/m^3, as MuJoCo does; the dynamics are as good "
+              "as that estimate", nest, nest > 1 ? "s" : "",
+              nest > 1 ? "" : "s", nest > 1 ? "their" : "its", rho);
+    return 0;
 }
 
 //---- writing YAML ----
@@ -1347,8 +1628,8 @@ static int write_yaml(uread *u, int root, int tcp, FILE *f)
     for (int i = 0; i < u->njoint; i++)
         if (u->joint[i].frozen) {
             locale_t loc = fm_locale_c();
-            fprintf(f, "# frozen: joint '%s' at %g\n", u->joint[i].raw,
-                    u->joint[i].value);
+            fprintf(f, "# frozen: joint '%s' at %g (%s)\n", u->joint[i].raw,
+                    u->joint[i].value, u->joint[i].why_frozen);
             fm_locale_restore(loc);
         }
     fprintf(f, "name: %s\ngravity: [0, 0, -9.81]\nbodies:\n", u->robot);
@@ -1517,6 +1798,8 @@ int fm_urdf_import_opts(const char *urdf_path, const char *yaml_out_path,
         rc = read_overlay(&u, u.o->overlay_path);
     if (rc == 0)
         rc = check_inertias(&u, root);
+    if (rc == 0)
+        rc = geometry_inertias(&u, root);
     if (rc == 0)
         rc = check_moved_mass(&u, root);
     if (rc == 0)

@@ -14,6 +14,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "base/lapack.h"
 #include "generator/dyn.h"
 #include "generator/emit.h"
 #include "generator/model_int.h"
@@ -234,10 +235,6 @@ static void test_bad_urdf(void **state)
          "expand it first: xacro ROBOT.urdf.xacro > ROBOT.urdf"},
         {"bad_xacro_subst.urdf", "6:1", "<origin> has a xacro ${...} or "
          "$(...) substitution: this is xacro, not URDF"},
-        {"massless_jaw.urdf", "8:1", "joint 'jaw_joint' moves no mass and "
-         "no inertia (link 'jaw' and what hangs from it have no <inertial> "
-         "with a mass): M would be singular; weld it with --freeze "
-         "jaw_joint"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char path[1024], head[1100];
@@ -304,13 +301,14 @@ static void test_bad_overlay(void **state)
 
 // mutated URDFs and overlays never crash the importer; failures are
 // bad-input messages naming the file
-static void test_mutations_never_crash(void **state)
+// one file's mutations: every import either succeeds and reads back, or
+// fails as bad input naming the file; returns how many failed
+static int mutate_file(fx *f, const char *name, int iters)
 {
-    fx *f = *state;
     static const char alphabet[] = "<>/=\" '\n!-?&;0123456789.eEnamelikjot";
     char path[600];
     snprintf(path, sizeof path, "%s/m.urdf", f->dir);
-    FILE *in = fopen(data("tree.urdf"), "rb");
+    FILE *in = fopen(data(name), "rb");
     assert_non_null(in);
     char orig[8192];
     size_t len = fread(orig, 1, sizeof orig, in);
@@ -318,7 +316,7 @@ static void test_mutations_never_crash(void **state)
     char buf[8300];
     uint64_t s = 7;
     int nbad = 0;
-    for (int it = 0; it < 300; it++) {
+    for (int it = 0; it < iters; it++) {
         memcpy(buf, orig, len);
         size_t n = len;
         for (int e = 0; e < 2; e++) {
@@ -346,8 +344,8 @@ static void test_mutations_never_crash(void **state)
             fm_error e2 = {0};
             // what the importer accepts, the reader accepts too
             if (fm_topo_read_yaml(f->out, &t, &e2)) {
-                print_error("mutation %d: written model rejected: %s\n", it,
-                            e2.msg);
+                print_error("%s, mutation %d: written model rejected: %s\n",
+                            name, it, e2.msg);
                 fail();
             }
             fm_topo_free(&t);
@@ -356,13 +354,22 @@ static void test_mutations_never_crash(void **state)
         nbad++;
         if (err.code != FM_BADINPUT || strncmp(err.msg, path,
                                                strlen(path)) != 0) {
-            print_error("mutation %d: code %d \"%s\"\n", it, err.code,
-                        err.msg);
+            print_error("%s, mutation %d: code %d \"%s\"\n", name, it,
+                        err.code, err.msg);
             fail();
         }
     }
-    assert_true(nbad > 100);
     unlink(path);
+    return nbad;
+}
+
+// the kinematics-only file goes through the geometry reader: its shapes
+// parse, its meshes are not found beside the mutated copy
+static void test_mutations_never_crash(void **state)
+{
+    fx *f = *state;
+    assert_true(mutate_file(f, "tree.urdf", 300) > 100);
+    assert_true(mutate_file(f, "kinematic.urdf", 200) > 100);
 }
 
 // a failed import leaves the previous output as it was
@@ -775,6 +782,216 @@ static void test_freeze(void **state)
     fm_topo_free(&t);
 }
 
+// a DOF that moves nothing is frozen where 0 is (its mimics with it),
+// warned; --strict refuses it, naming the joint
+static void test_massless_dof(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    notes n;
+    fm_topo t;
+    import_opts_ok(f, "massless_jaw.urdf", &o, &n, &t);
+    assert_has(n.text, "massless_jaw.urdf:8:1: warning: joint 'jaw_joint' "
+                       "moves no mass and no inertia (link 'jaw' and what "
+                       "hangs from it have no <inertial> with a mass), so M "
+                       "would be singular: frozen at 0");
+    assert_int_equal(fm_topo_ndof(&t), 1);
+    assert_int_equal(t.body[1].joint, FM_JOINT_FIXED);
+    assert_true(yaml_has(f, "# frozen: joint 'jaw_joint' at 0 (it moves no "
+                            "mass)"));
+    fm_topo_free(&t);
+
+    // a gripper: jaw within [0.01, 0.04] freezes at 0.01, its mimic at
+    // -0.01; unless the jaw's collision box gives it a mass
+    import_opts_ok(f, "partial_geometry.urdf", &o, &n, &t);
+    assert_int_equal(fm_topo_ndof(&t), 1);
+    int l = body_index(&t, "left"), r = body_index(&t, "right");
+    assert_int_equal(t.body[l].joint, FM_JOINT_FIXED);
+    assert_int_equal(t.body[r].joint, FM_JOINT_FIXED);
+    assert_close(t.body[l].origin_xyz[1], 0.01, 1e-15, 0);
+    assert_close(t.body[r].origin_xyz[1], -0.01, 1e-15, 0);
+    assert_has(n.text, "joint 'right_joint' mimics 'left_joint': frozen at "
+                       "-0.01");
+    assert_null(strstr(n.text, "estimated"));
+    fm_topo_free(&t);
+    o.geometry_all = 1;
+    import_opts_ok(f, "partial_geometry.urdf", &o, &n, &t);
+    assert_int_equal(fm_topo_ndof(&t), 2);
+    l = body_index(&t, "left");
+    assert_close(t.body[l].mass, 1000 * 0.01 * 0.02 * 0.05, 1e-14, 0);
+    assert_has(n.text, "warning: link 'left' has no <inertial>: 0.01 kg");
+    assert_true(t.body[body_index(&t, "right")].mimic);
+    fm_topo_free(&t);
+
+    fm_error err = {0};
+    o.geometry_all = 0;
+    o.inertia = FM_URDF_STRICT;
+    assert_int_equal(import_with(f, "massless_jaw.urdf", &o, NULL, &err),
+                     FM_BADINPUT);
+    assert_has(err.msg, "massless_jaw.urdf:8:1: joint 'jaw_joint' moves no "
+                        "mass and no inertia (link 'jaw' and what hangs "
+                        "from it have no <inertial> with a mass): M would "
+                        "be singular (--strict); weld it with --freeze "
+                        "jaw_joint");
+}
+
+// positive definite, by Cholesky
+static int spd(const double *M, int n)
+{
+    double a[64];
+    memcpy(a, M, (size_t)(n * n) * sizeof *a);
+    int info = 0;
+    dpotrf_("L", &n, a, &n, &info);
+    return info == 0;
+}
+
+// a kinematics-only file: each moving link's mass, CoM and inertia from
+// its collision shapes (else visual), against the closed forms of a box,
+// a cylinder turned along y, an STL bar, a sphere and an OBJ tetrahedron
+// in millimetres; the root and a welded link get none
+static void test_geometry_inertia(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    notes n;
+    fm_topo t;
+    import_opts_ok(f, "kinematic.urdf", &o, &n, &t);
+    assert_has(n.text, "kinematic.urdf:6:1: warning: no moving link has an "
+                       "<inertial> (the file describes the kinematics "
+                       "only): 4 links get mass and inertia from their "
+                       "geometry at a uniform 1000 kg/m^3");
+    assert_has(n.text, "kinematic.urdf:34:1: warning: link 'wrist' has no "
+                       "<inertial>: 0.2681 kg at (0, 0, 0.05) m, estimated "
+                       "from its visual geometry (1 shape)");
+    assert_true(yaml_has(f, "# no URDF inertial: estimated from its "
+                            "collision geometry at 1000 kg/m^3"));
+    const fm_body *ped = &t.body[body_index(&t, "pedestal")];
+    assert_true(ped->mass == 0);
+
+    // upper: a box 0.1 x 0.2 x 0.4 at z 0.2, a cylinder r 0.05, L 0.3
+    // along y at z 0.4
+    const fm_body *b = &t.body[body_index(&t, "upper")];
+    double mb = 8, mc = 1000 * M_PI * 0.05 * 0.05 * 0.3, m = mb + mc;
+    double c = (mb * 0.2 + mc * 0.4) / m;
+    double par = mb * (0.2 - c) * (0.2 - c) + mc * (0.4 - c) * (0.4 - c);
+    double cyl = mc * (3 * 0.05 * 0.05 + 0.3 * 0.3) / 12;
+    assert_close(b->mass, m, 1e-14, 0);
+    assert_close(b->com[2], c, 1e-14, 0);
+    assert_true(b->com[0] == 0 && b->com[1] == 0);
+    assert_close(b->inertia[0], mb * (0.04 + 0.16) / 12 + cyl + par, 1e-13,
+                 0);
+    assert_close(b->inertia[1], mb * (0.01 + 0.16) / 12 +
+                                    mc * 0.05 * 0.05 / 2 + par, 1e-13, 0);
+    assert_close(b->inertia[2], mb * (0.01 + 0.04) / 12 + cyl, 1e-13, 0);
+    for (int k = 3; k < 6; k++)
+        assert_true(b->inertia[k] == 0);
+
+    // fore: the STL bar [0, 0.5] x [-0.05, 0.05]^2
+    b = &t.body[body_index(&t, "fore")];
+    assert_close(b->mass, 5, 1e-14, 0);
+    assert_close(b->com[0], 0.25, 1e-14, 0);
+    assert_close(b->inertia[0], 5 * 0.02 / 12, 1e-13, 0);
+    assert_close(b->inertia[1], 5 * 0.26 / 12, 1e-13, 0);
+    assert_close(b->inertia[2], 5 * 0.26 / 12, 1e-13, 0);
+
+    // wrist: its visual sphere r 0.04 at z 0.05
+    b = &t.body[body_index(&t, "wrist")];
+    double ms = 1000 * 4 * M_PI * 0.04 * 0.04 * 0.04 / 3;
+    assert_close(b->mass, ms, 1e-14, 0);
+    assert_close(b->com[2], 0.05, 1e-14, 0);
+    assert_close(b->inertia[0], 0.4 * ms * 0.04 * 0.04, 1e-13, 0);
+
+    // hand: the tetrahedron 0, a e_x, a e_y, a e_z with a = 0.1 m; about
+    // its CoM a/4 (1, 1, 1): Ixx = m (3/80) 2 a^2, Ixy = +m a^2 / 80
+    b = &t.body[body_index(&t, "hand")];
+    double mt = 1000 * 0.001 / 6;
+    assert_close(b->mass, mt, 1e-13, 0);
+    for (int i = 0; i < 3; i++) {
+        assert_close(b->com[i], 0.025, 1e-13, 0);
+        assert_close(b->inertia[i], mt * 3.0 / 80 * 0.02, 1e-12, 0);
+        assert_close(b->inertia[3 + i], mt * 0.01 / 80, 1e-12, 0);
+    }
+
+    // M is positive definite
+    eval e;
+    double q[4] = {0.3, -0.7, 1.1, 0.2}, qd[4] = {0};
+    eval_at(&t, q, qd, &e);
+    assert_true(spd(e.M, 4));
+    fm_topo_free(&t);
+
+    // the density scales every mass
+    o.density = 2700;
+    import_opts_ok(f, "kinematic.urdf", &o, &n, &t);
+    assert_close(t.body[body_index(&t, "fore")].mass, 13.5, 1e-14, 0);
+    fm_topo_free(&t);
+}
+
+// where meshes are looked for, and what a missing or unreadable one says
+static void test_geometry_errors(void **state)
+{
+    fx *f = *state;
+    fm_urdf_opts o = {0};
+    fm_error err = {0};
+    fm_topo t;
+    assert_int_equal(import_with(f, "kinematic_mesh.urdf", &o, NULL, &err),
+                     FM_BADINPUT);
+    assert_has(err.msg, "kinematic_mesh.urdf:9:1: link 'arm' has no "
+                        "<inertial>, and its mesh 'package://fm_elsewhere/"
+                        "bar.stl' is not found (tried ");
+    assert_has(err.msg, "give --package-path DIR (the directory holding the "
+                        "package), or the link an <inertial>");
+    // the package's directory itself, by --package-path or
+    // ROS_PACKAGE_PATH, finds it
+    char dir[1024];
+    snprintf(dir, sizeof dir, "%s", data("fm_meshes/meshes"));
+    const char *pp[1] = {dir};
+    o.package_path = pp;
+    o.npackage_path = 1;
+    memset(&err, 0, sizeof err);
+    // fm_elsewhere is not the directory's name: still not found
+    assert_int_equal(import_with(f, "kinematic_mesh.urdf", &o, NULL, &err),
+                     FM_BADINPUT);
+    o.npackage_path = 0;
+    setenv("ROS_PACKAGE_PATH", "/nonexistent:", 1);
+    memset(&err, 0, sizeof err);
+    assert_int_equal(import_with(f, "kinematic_mesh.urdf", &o, NULL, &err),
+                     FM_BADINPUT);
+    assert_has(err.msg, "/nonexistent/fm_elsewhere/bar.stl");
+    unsetenv("ROS_PACKAGE_PATH");
+    // the directory holding the package, or the package's own
+    static const char *const where[] = {"pkgs", "pkgs/fm_elsewhere"};
+    for (int i = 0; i < 2; i++) {
+        snprintf(dir, sizeof dir, "%s", data(where[i]));
+        o.package_path = pp;
+        o.npackage_path = 1;
+        import_opts_ok(f, "kinematic_mesh.urdf", &o, NULL, &t);
+        assert_close(t.body[0].mass, 5, 1e-14, 0);
+        fm_topo_free(&t);
+    }
+
+    // a mesh that bounds no solid, a format not read
+    o.npackage_path = 0;
+    memset(&err, 0, sizeof err);
+    assert_int_equal(import_with(f, "kinematic_badmesh.urdf", &o, NULL,
+                                 &err), FM_BADINPUT);
+    assert_has(err.msg, "kinematic_badmesh.urdf:7:1: link 'arm' has no "
+                        "<inertial>, and its mesh gives none: ");
+    assert_has(err.msg, "open_box.stl: the mesh is not closed");
+    memset(&err, 0, sizeof err);
+    assert_int_equal(import_with(f, "kinematic_dae.urdf", &o, NULL, &err),
+                     FM_BADINPUT);
+    assert_has(err.msg, "link.dae: not an STL or OBJ mesh");
+
+    // --strict estimates nothing
+    o.inertia = FM_URDF_STRICT;
+    memset(&err, 0, sizeof err);
+    assert_int_equal(import_with(f, "kinematic.urdf", &o, NULL, &err),
+                     FM_BADINPUT);
+    assert_has(err.msg, "kinematic.urdf:6:1: no moving link has a mass (an "
+                        "<inertial>), and --strict estimates none from "
+                        "geometry");
+}
+
 // <limit> and <dynamics> through the model: the topology, the parameters,
 // the generated header and fm_model
 static void test_limits_dynamics(void **state)
@@ -937,6 +1154,12 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_mimic_vs_frozen, setup,
                                         teardown),
         cmocka_unit_test_setup_teardown(test_freeze, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_massless_dof, setup,
+                                        teardown),
+        cmocka_unit_test_setup_teardown(test_geometry_inertia, setup,
+                                        teardown),
+        cmocka_unit_test_setup_teardown(test_geometry_errors, setup,
+                                        teardown),
         cmocka_unit_test_setup_teardown(test_limits_dynamics, setup,
                                         teardown),
         cmocka_unit_test_setup_teardown(test_check_keeps_output, setup,

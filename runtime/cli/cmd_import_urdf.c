@@ -1,5 +1,6 @@
 /* cmd_import_urdf.c: `flexmill import-urdf ROBOT.urdf [--tcp LINK]
  * [--overlay FILE] [--freeze JOINT[=V]]... [--fix-inertia | --strict]
+ * [--density RHO] [--package-path DIR]... [--inertia-from-geometry]
  * [--no-check] -o MODEL.yaml` converts a URDF robot into a YAML model,
  * says what it changed, and checks that the model's M is positive
  * definite at a few random states before the model replaces the output */
@@ -19,6 +20,7 @@ void dsyev_(const char *jobz, const char *uplo, const int *n, double *a,
             int *info);
 
 #define MAX_FREEZE 256
+#define MAX_PACKAGE_PATH 64
 #define NSTATES 5 /* q = 0, then random states within the limits */
 
 static void usage(FILE *f)
@@ -49,10 +51,13 @@ static void usage(FILE *f)
         "                    j4: {torsional: {k: .., d: ..}}\n"
         "  --freeze JOINT[=V]  weld a joint at V (rad or m, default 0), e.g. "
         "a\n"
-        "                  gripper's fingers, a DOF that moves no mass, a "
-        "floating\n"
-        "                  base (at its origin); repeatable.  Its mimics "
-        "freeze too\n"
+        "                  gripper's fingers, a floating base (at its "
+        "origin);\n"
+        "                  repeatable.  Its mimics freeze too.  A DOF that "
+        "moves no\n"
+        "                  mass is frozen at 0 (or its nearest limit) "
+        "anyway, with\n"
+        "                  a warning\n"
         "  --fix-inertia   correct inertias that are not physical: moments "
         "below\n"
         "                  zero by rounding become 0, a largest moment above "
@@ -62,14 +67,37 @@ static void usage(FILE *f)
         "                  them as the file has them, with a warning)\n"
         "  --strict        refuse any inertia that is not positive definite "
         "and\n"
-        "                  physical (the importer's former rule)\n"
+        "                  physical, a DOF that moves no mass, and estimate "
+        "no\n"
+        "                  inertia from geometry (the importer's former "
+        "rule)\n"
+        "  --density RHO   kg/m^3 of the solids that give links without an\n"
+        "                  <inertial> one (default 1000, as MuJoCo).  They "
+        "are\n"
+        "                  estimated when no moving link has an <inertial> "
+        "(a\n"
+        "                  kinematics-only file), from each link's "
+        "<collision>\n"
+        "                  (else <visual>) boxes, cylinders, spheres and STL "
+        "or OBJ\n"
+        "                  meshes\n"
+        "  --inertia-from-geometry  estimate them for every moving link "
+        "without an\n"
+        "                  <inertial>, also in a file that has some\n"
+        "  --package-path DIR  where package://PKG/... meshes are: "
+        "DIR/PKG/..., or\n"
+        "                  DIR/... when DIR is named PKG; repeatable, looked "
+        "in\n"
+        "                  before ROS_PACKAGE_PATH and the directories "
+        "above the\n"
+        "                  URDF\n"
         "  --no-check      skip compiling the model and checking M\n"
         "  -h, --help      this help\n\n"
         "Refused: a negative mass, a negative principal moment beyond the "
-        "rounding\nof the file's digits, a DOF that moves no mass (freeze it),"
-        " floating and\nplanar joints (flexmill models fixed-base machines: "
-        "freeze them), xacro\n(expand it first: xacro ROBOT.urdf.xacro > "
-        "ROBOT.urdf).\n\n"
+        "rounding\nof the file's digits, a kinematics-only file whose "
+        "geometry is not found,\nfloating and planar joints (flexmill models "
+        "fixed-base machines: freeze\nthem), xacro (expand it first: xacro "
+        "ROBOT.urdf.xacro > ROBOT.urdf).\n\n"
         "exit codes: 0 success, 1 failure, 2 bad usage or input\n", NSTATES);
 }
 
@@ -281,7 +309,9 @@ int cmd_import_urdf(int argc, char **argv)
     }
     const char *in = NULL, *out = NULL, *tcp = NULL, *overlay = NULL;
     static fm_urdf_freeze freeze[MAX_FREEZE];
-    int nfreeze = 0, fix = 0, strict = 0, nocheck = 0;
+    static const char *pkg[MAX_PACKAGE_PATH];
+    int nfreeze = 0, npkg = 0, fix = 0, strict = 0, nocheck = 0, all = 0;
+    double density = 0;
     for (int i = 1; i < argc; i++) {
         const char **opt = !strcmp(argv[i], "-o")          ? &out
                            : !strcmp(argv[i], "--tcp")     ? &tcp
@@ -299,6 +329,22 @@ int cmd_import_urdf(int argc, char **argv)
                                        MAX_FREEZE);
             if (parse_freeze(cmd, argv[++i], &freeze[nfreeze++]))
                 return FM_BADINPUT;
+        } else if (!strcmp(argv[i], "--package-path")) {
+            if (i + 1 >= argc)
+                return cli_usage_error(cmd, "--package-path needs a "
+                                       "directory");
+            if (npkg == MAX_PACKAGE_PATH)
+                return cli_usage_error(cmd, "at most %d --package-path",
+                                       MAX_PACKAGE_PATH);
+            pkg[npkg++] = argv[++i];
+        } else if (!strcmp(argv[i], "--density")) {
+            if (i + 1 >= argc || cli_parse_list(argv[i + 1], &density, 1)
+                != 1 || !(density > 0))
+                return cli_usage_error(cmd, "--density needs a positive "
+                                       "number (kg/m^3)");
+            i++;
+        } else if (!strcmp(argv[i], "--inertia-from-geometry")) {
+            all = 1;
         } else if (!strcmp(argv[i], "--fix-inertia")) {
             fix = 1;
         } else if (!strcmp(argv[i], "--strict")) {
@@ -321,6 +367,10 @@ int cmd_import_urdf(int argc, char **argv)
     if (fix && strict)
         return cli_usage_error(cmd, "--fix-inertia and --strict exclude "
                                "each other");
+    if (strict && (all || density > 0))
+        return cli_usage_error(cmd, "--strict estimates no inertia from "
+                               "geometry: no %s with it", all ?
+                               "--inertia-from-geometry" : "--density");
 
     // the model must read back, and (unless --no-check) compile with an
     // M positive definite, before it replaces the output
@@ -333,6 +383,10 @@ int cmd_import_urdf(int argc, char **argv)
     o.inertia = fix ? FM_URDF_FIX : strict ? FM_URDF_STRICT : FM_URDF_KEEP;
     o.freeze = freeze;
     o.nfreeze = nfreeze;
+    o.density = density;
+    o.geometry_all = all;
+    o.package_path = pkg;
+    o.npackage_path = npkg;
     o.note = put_note;
     o.check = check_model;
     o.check_ctx = &cc;

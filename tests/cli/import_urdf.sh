@@ -16,7 +16,8 @@ has() { # what needle file
 
 "$F" import-urdf --help > "$T/help" 2>&1; check help 0 $?
 has help "usage: flexmill import-urdf" "$T/help"
-for o in "--freeze JOINT[=V]" --fix-inertia --strict --no-check --overlay --tcp; do
+for o in "--freeze JOINT[=V]" --fix-inertia --strict --no-check --overlay --tcp \
+         "--density RHO" "--package-path DIR" --inertia-from-geometry; do
     has "help $o" "$o" "$T/help"
 done
 "$F" import-urdf > /dev/null 2>&1; check "no arguments" 2 $?
@@ -75,10 +76,27 @@ has "freeze joint" "--freeze nope: no joint 'nope' in the file" "$T/err"
 
 # refusals, each with its cause; the previous output stays
 cp "$T/g.yaml" "$T/before"
-"$F" import-urdf "$D/massless_jaw.urdf" -o "$T/g.yaml" 2> "$T/err"; check massless 2 $?
+"$F" import-urdf "$D/massless_jaw.urdf" --strict -o "$T/g.yaml" 2> "$T/err"; check massless 2 $?
 has massless "massless_jaw.urdf:8:1: joint 'jaw_joint' moves no mass and no inertia" "$T/err"
 has massless "weld it with --freeze jaw_joint" "$T/err"
 "$F" import-urdf "$D/massless_jaw.urdf" --freeze jaw_joint -o "$T/j.yaml" 2> /dev/null; check "massless frozen" 0 $?
+"$F" import-urdf "$D/massless_jaw.urdf" -o "$T/j.yaml" 2> "$T/err"; check "massless default" 0 $?
+has "massless default" "warning: joint 'jaw_joint' moves no mass and no inertia" "$T/err"
+# a kinematics-only file: inertias from its geometry, found meshes,
+# options checked
+"$F" import-urdf "$D/kinematic.urdf" --density 2700 -o "$T/k.yaml" 2> "$T/err"; check geometry 0 $?
+has geometry "4 links get mass and inertia from their geometry at a uniform 2700 kg/m^3" "$T/err"
+has geometry "M positive definite at the states checked" "$T/err"
+"$F" import-urdf "$D/kinematic_mesh.urdf" -o "$T/g.yaml" 2> "$T/err"; check "mesh missing" 2 $?
+has "mesh missing" "kinematic_mesh.urdf:9:1: link 'arm' has no <inertial>, and its mesh 'package://fm_elsewhere/bar.stl' is not found" "$T/err"
+"$F" import-urdf "$D/kinematic_mesh.urdf" --package-path "$D/pkgs" -o "$T/p.yaml" 2> /dev/null; check "package path" 0 $?
+ROS_PACKAGE_PATH="$D/pkgs" "$F" import-urdf "$D/kinematic_mesh.urdf" -o "$T/p.yaml" 2> /dev/null; check "ROS_PACKAGE_PATH" 0 $?
+"$F" import-urdf "$D/kinematic.urdf" --density -1 -o "$T/g.yaml" 2> "$T/err"; check "density" 2 $?
+has density "--density needs a positive number" "$T/err"
+"$F" import-urdf "$D/kinematic.urdf" --strict --inertia-from-geometry -o "$T/g.yaml" 2> "$T/err"; check "strict geometry" 2 $?
+has "strict geometry" "--strict estimates no inertia from geometry" "$T/err"
+"$F" import-urdf "$D/partial_geometry.urdf" --inertia-from-geometry -o "$T/a.yaml" 2> "$T/err"; check "geometry all" 0 $?
+has "geometry all" "2 DOFs" "$T/err"
 "$F" import-urdf "$D/not_spd.urdf" -o "$T/g.yaml" 2> "$T/err"; check "not spd" 2 $?
 has "not spd" "the mass matrix M is not positive definite at q = (0): smallest eigenvalue -1e-05, along the DOFs disc; they move bodies whose inertias were kept as the file has them: disc" "$T/err"
 "$F" import-urdf "$D/not_spd.urdf" --no-check -o "$T/s.yaml" 2> /dev/null; check "no check" 0 $?
