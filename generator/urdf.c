@@ -1296,8 +1296,11 @@ static int find_mesh(uread *u, const char *uri, char *out, size_t n,
     if (strncmp(uri, "package://", 10) == 0) {
         const char *pkg = uri + 10, *slash = strchr(pkg, '/');
         char name[256];
-        if (!slash || slash == pkg || (size_t)(slash - pkg) >= sizeof name)
+        if (!slash || slash == pkg || (size_t)(slash - pkg) >= sizeof name) {
+            add_comment(tried, tn, "nothing: a package:// URI is "
+                        "package://PKG/PATH");
             return 0;
+        }
         snprintf(name, sizeof name, "%.*s", (int)(slash - pkg), pkg);
         return find_package(u, name, slash + 1, out, n, tried, tn);
     }

@@ -823,8 +823,20 @@ static void test_massless_dof(void **state)
     assert_true(t.body[body_index(&t, "right")].mimic);
     fm_topo_free(&t);
 
+    // a spring the overlay asks for is not dropped silently
     fm_error err = {0};
+    char ov[1024];
+    snprintf(ov, sizeof ov, "%s", data("massless_overlay.yaml"));
     o.geometry_all = 0;
+    o.overlay_path = ov;
+    assert_int_equal(import_with(f, "massless_jaw.urdf", &o, NULL, &err),
+                     FM_BADINPUT);
+    assert_has(err.msg, "massless_jaw.urdf:8:1: joint 'jaw_joint' moves no "
+                        "mass and no inertia");
+    assert_has(err.msg, "M would be singular (the overlay makes it "
+                        "flexible); weld it with --freeze jaw_joint");
+    memset(&err, 0, sizeof err);
+    o.overlay_path = NULL;
     o.inertia = FM_URDF_STRICT;
     assert_int_equal(import_with(f, "massless_jaw.urdf", &o, NULL, &err),
                      FM_BADINPUT);

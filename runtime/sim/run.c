@@ -304,6 +304,11 @@ static int run_steps(fm_simrun *r, fm_sim *s, fm_simrun_fn fn, void *ctx,
             fm_acc_add(&a3, fm_v3_norm(st.dev));
             r->steps_cut++;
         }
+        for (int i = 0; i < r->model->nact; i++)
+            if (fabs(o.u[i]) > r->u_peak[i]) {
+                r->u_peak[i] = fabs(o.u[i]);
+                r->t_u_peak[i] = o.t;
+            }
         st.k = k;
         if (fn)
             fn(ctx, r, &st);

@@ -67,6 +67,9 @@ typedef struct fm_simrun {
     /* machining error of the steps in matter: along the wall normal
      * (positive: into the wall) and in 3D, m */
     fm_stat dev_n, dev_3d;
+    /* per actuated joint: the largest |motor torque| of the steps run and
+     * its time (N.m or N, s), for the model's effort limits */
+    double u_peak[FM_SIM_MAXACT], t_u_peak[FM_SIM_MAXACT];
     long steps, steps_cut;
     double secs;
     fm_sim_stats st;

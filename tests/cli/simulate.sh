@@ -109,6 +109,34 @@ for name, v in (("normal", dn), ("3d", d3)):
 # deviation along the wall normal is a sizeable fraction of a mm, negative
 m = s["deviation_in_matter"]["normal"]
 assert 50e-6 < m["max"] < 2e-3 and m["mean"] < 0, m
+# a prescribed motion has no motor torque
+assert s["motor_torque"] is None, s["motor_torque"]
+PY
+# computed torque: the peaks are those of the CSV's u columns, against
+# the model's effort limits: one given below the peak warns
+sed 's|armature: 5}|armature: 5, limits: {effort: 10}}|' \
+    "$src/models/planar2r_flex.yaml" > "$tmp/limited.yaml"
+grep -q "effort: 10" "$tmp/limited.yaml" || fail "no effort limit written"
+sed -e "s|\.\./\.\./\.\./models/materials/|$src/models/materials/|" \
+    -e "s|\.\./\.\./\.\./models/planar2r_flex.yaml|$tmp/limited.yaml|" \
+    -e "s|to: \[0, 250, -2\]|to: [0, 20, -2]|" \
+    "$jobs/sim_planar2r_reach.yaml" > "$tmp/limited-job.yaml"
+sim "$tmp/limited-job.yaml" -o "$tmp/limited" --no-plots 2> "$tmp/lim.err"
+grep -q "warning: joint 's1' needs .* above its effort limit 10: its drive would saturate" "$tmp/lim.err" ||
+    fail "no effort warning: $(cat "$tmp/lim.err")"
+python3 - "$tmp/limited" <<'PY'
+import csv, json, sys
+d = sys.argv[1]
+mt = json.load(open(d + "/summary.json"))["motor_torque"]
+rows = list(csv.DictReader(open(d + "/timeseries.csv")))
+assert len(mt) == 2, mt
+for i, j in enumerate(mt):
+    u = [abs(float(r["u%d" % i])) for r in rows]
+    k = max(range(len(u)), key=u.__getitem__)
+    assert abs(j["peak"] - u[k]) <= 1e-5 * u[k] and j["peak"] > 0, (j, u[k])
+    assert abs(j["t_peak"] - float(rows[k]["t"])) < 1e-9, (j, rows[k]["t"])
+assert mt[0]["limit"] == 10 and mt[0]["exceeded"] is True, mt
+assert mt[1]["limit"] is None and mt[1]["exceeded"] is False, mt
 PY
 grep -q "<svg" "$tmp/good/deviation.svg" || fail "deviation.svg is no SVG"
 # the same run again, without plots: the same bytes
