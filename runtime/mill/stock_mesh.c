@@ -458,12 +458,16 @@ static size_t strip_order(const mesher *m, int a, size_t i)
     return a == 0 ? (i % cw) * (size_t)(m->ny + 1) + i / cw : i;
 }
 
-static const mesher *sort_m;
-static int sort_a;
-static int cmp_strip(const void *x, const void *y)
+// the strip of order key (strip_order inverted: i / cw <= ny)
+static size_t strip_index(const mesher *m, int a, size_t key)
 {
-    size_t p = strip_order(sort_m, sort_a, *(const size_t *)x);
-    size_t q = strip_order(sort_m, sort_a, *(const size_t *)y);
+    size_t cw = (size_t)m->cw, rows = (size_t)(m->ny + 1);
+    return a == 0 ? (key % rows) * cw + key / rows : key;
+}
+
+static int cmp_size(const void *x, const void *y)
+{
+    size_t p = *(const size_t *)x, q = *(const size_t *)y;
     return p < q ? -1 : p > q;
 }
 
@@ -488,9 +492,13 @@ static void merge_strips(mesher *m, int a, int K, int flush)
     }
     // side by side strips that started together end as one rectangle
     // (the sort is over the few strips that end in this layer)
-    sort_m = m;
-    sort_a = a;
-    qsort(m->closing, nc, sizeof *m->closing, cmp_strip);
+    // (sorted by their order keys: qsort takes no context, and a static
+    // one would race between threads meshing at once)
+    for (size_t c = 0; c < nc; c++)
+        m->closing[c] = strip_order(m, a, m->closing[c]);
+    qsort(m->closing, nc, sizeof *m->closing, cmp_size);
+    for (size_t c = 0; c < nc; c++)
+        m->closing[c] = strip_index(m, a, m->closing[c]);
     size_t step = a == 0 ? cw : 1; /* index of the neighbour across */
     for (size_t c = 0; c < nc;) {
         size_t i0 = m->closing[c], c1 = c;
