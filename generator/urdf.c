@@ -1213,6 +1213,7 @@ static int check_moved_mass(uread *u, int root)
 //---- inertia from geometry ----
 
 #define UDENSITY 1000.0 /* kg/m^3: MuJoCo's default (water) */
+#define UVOLUME_MAX 10.0 /* m^3: above any robot link's solid */
 
 static int readable(const char *path)
 {
@@ -1446,6 +1447,12 @@ static int geometry_inertias(uread *u, int root)
               acc.com[2], src, nshape, nshape > 1 ? "s" : "", rho);
         add_comment(l->comment, sizeof l->comment, "no URDF inertial: "
                     "estimated from its %s geometry at %g kg/m^3", src, rho);
+        // more than any robot link's solid: a mesh in millimetres, most
+        // likely, that lacks its scale
+        if (acc.mass / rho > UVOLUME_MAX)
+            unote(u, l->node, "warning: link '%s': its geometry holds %.3g "
+                  "m^3; is a mesh in millimetres without scale=\"0.001 "
+                  "0.001 0.001\"?", l->raw, acc.mass / rho);
         nest++;
     }
     if (nest && !any)

@@ -931,10 +931,20 @@ static void test_geometry_inertia(void **state)
     assert_true(spd(e.M, 4));
     fm_topo_free(&t);
 
+    assert_null(strstr(n.text, "millimetres"));
+
     // the density scales every mass
     o.density = 2700;
     import_opts_ok(f, "kinematic.urdf", &o, &n, &t);
     assert_close(t.body[body_index(&t, "fore")].mass, 13.5, 1e-14, 0);
+    fm_topo_free(&t);
+
+    // a mesh in millimetres without its scale: imported, warned about
+    o.density = 0;
+    import_opts_ok(f, "kinematic_mm.urdf", &o, &n, &t);
+    assert_has(n.text, "kinematic_mm.urdf:6:1: warning: link 'arm': its "
+                       "geometry holds 1.67e+05 m^3; is a mesh in "
+                       "millimetres without scale=\"0.001 0.001 0.001\"?");
     fm_topo_free(&t);
 }
 
