@@ -8,6 +8,7 @@
 #ifndef FM_CLI_H
 #define FM_CLI_H
 
+#include "base/out.h"
 #include "flexmill.h"
 
 int cmd_gen(int argc, char **argv);
@@ -38,6 +39,20 @@ int cli_parse_list(const char *s, double *out, int max);
  * kind: "models" or "jobs". */
 const char *cli_shipped(const char *path, const char *kind, char *buf,
                         size_t size);
+
+/* the motor torques a run asked for, against the model's effort limits:
+ * under key, per actuated joint (of m->nact) the peak |u|, its time, the
+ * limit (null if none) and whether it is exceeded; null when torque is 0
+ * (a prescribed motion has no motor torque) */
+void cli_json_motor_torque(fm_json *js, const char *key, const fm_model *m,
+                           int torque, const double *peak,
+                           const double *t_peak);
+/* "CMD: warning: WHAT: joint 'J' needs ..." on stderr for each joint whose
+ * peak exceeds its effort limit (the drives are not modelled as
+ * saturating, so the run went on) */
+void cli_warn_motor_torque(const char *cmd, const char *what,
+                           const fm_model *m, const double *peak,
+                           const double *t_peak);
 
 /* what the library's progress reports become on stderr (fm_progress_fn):
  * "STAGE: step i/n (p%)" on one line rewritten in place for step counts,

@@ -105,3 +105,41 @@ void cli_progress_print(void *ctx, const char *stage, double done,
                 fm_now() - p->t0);
     }
 }
+
+void cli_json_motor_torque(fm_json *js, const char *key, const fm_model *m,
+                           int torque, const double *peak,
+                           const double *t_peak)
+{
+    if (!torque) {
+        fm_json_num(js, key, NAN);
+        return;
+    }
+    fm_json_arr(js, key);
+    for (int i = 0; i < m->nact; i++) {
+        int d = m->act_dof[i];
+        double lim = m->tau_max ? m->tau_max[d] : INFINITY;
+        fm_json_obj(js, NULL);
+        fm_json_str(js, "joint", m->dof_name[d]);
+        fm_json_num(js, "peak", peak[i]);
+        fm_json_num(js, "t_peak", t_peak[i]);
+        fm_json_num(js, "limit", lim);
+        fm_json_bool(js, "exceeded", peak[i] > lim);
+        fm_json_end_obj(js);
+    }
+    fm_json_end_arr(js);
+}
+
+void cli_warn_motor_torque(const char *cmd, const char *what,
+                           const fm_model *m, const double *peak,
+                           const double *t_peak)
+{
+    for (int i = 0; m->tau_max && i < m->nact; i++) {
+        int d = m->act_dof[i];
+        if (peak[i] > m->tau_max[d])
+            fprintf(stderr, "%s: warning: %s%sjoint '%s' needs %.4g at t = "
+                    "%.6f s, above its effort limit %.4g: its drive would "
+                    "saturate, which the simulation does not model\n", cmd,
+                    what ? what : "", what ? ": " : "", m->dof_name[d],
+                    peak[i], t_peak[i], m->tau_max[d]);
+    }
+}

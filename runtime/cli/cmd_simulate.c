@@ -137,28 +137,9 @@ static void write_summary(FILE *f, const fm_simjob *sj, const fm_simrun *r,
     fm_json_num(&js, "mean", d->all.mean);
     fm_json_int(&js, "points", d->all.n);
     fm_json_end_obj(&js);
-    // the drives the computed-torque law asks for, against the model's
-    // effort limits (null where it has none); a prescribed motion has no
-    // motor torque
-    const fm_model *m = r->model;
-    int torque = sj->drive == FM_DRIVE_TORQUE;
-    if (torque)
-        fm_json_arr(&js, "motor_torque");
-    else
-        fm_json_num(&js, "motor_torque", NAN);
-    for (int i = 0; torque && i < m->nact; i++) {
-        int d = m->act_dof[i];
-        double lim = m->tau_max ? m->tau_max[d] : INFINITY;
-        fm_json_obj(&js, NULL);
-        fm_json_str(&js, "joint", m->dof_name[d]);
-        fm_json_num(&js, "peak", r->u_peak[i]);
-        fm_json_num(&js, "t_peak", r->t_u_peak[i]);
-        fm_json_num(&js, "limit", lim);
-        fm_json_bool(&js, "exceeded", r->u_peak[i] > lim);
-        fm_json_end_obj(&js);
-    }
-    if (torque)
-        fm_json_end_arr(&js);
+    cli_json_motor_torque(&js, "motor_torque", r->model,
+                          sj->drive == FM_DRIVE_TORQUE, r->u_peak,
+                          r->t_u_peak);
     fm_json_obj(&js, "performance");
     fm_json_num(&js, "wall_seconds", r->secs);
     fm_json_num(&js, "real_time_factor", sim_t / r->secs);
@@ -354,16 +335,8 @@ int cmd_simulate(int argc, char **argv)
         fm_out_commit(&oj, &err) ||
         (!noplots && plots_commit(outdir, 1, &err)))
         goto done;
-    for (int i = 0; i < m->nact; i++) {
-        int d = m->act_dof[i];
-        if (sj.drive == FM_DRIVE_TORQUE && m->tau_max &&
-            run.u_peak[i] > m->tau_max[d])
-            fprintf(stderr, "simulate: warning: joint '%s' needs %.4g at t "
-                    "= %.6f s, above its effort limit %.4g: its drive "
-                    "would saturate, which the simulation does not model\n",
-                    m->dof_name[d], run.u_peak[i], run.t_u_peak[i],
-                    m->tau_max[d]);
-    }
+    if (sj.drive == FM_DRIVE_TORQUE)
+        cli_warn_motor_torque("simulate", NULL, m, run.u_peak, run.t_u_peak);
     if (progress)
         fprintf(stderr, "simulate: %.3f s simulated in %.2f s (%.2fx real "
                 "time); deviation along the wall normal in matter: max "

@@ -26,6 +26,7 @@
 #include "base/out.h"
 #include "base/par.h"
 #include "base/se3.h"
+#include "cli/cli.h"
 #include "cli/comp_out.h"
 
 //---- staged files ----
@@ -311,6 +312,7 @@ typedef struct run3 {
     int oom;
     int code;
     fm_error err;
+    double u_peak[FM_SIM_MAXACT], t_u_peak[FM_SIM_MAXACT];
 } run3;
 
 static void run3_record(void *ctx, const fm_simrun *r,
@@ -345,6 +347,8 @@ static void run3_one(run3 *w)
         return;
     memcpy(r.param, o->param, o->m->nparam * sizeof *o->param);
     w->code = fm_simrun_run(&r, run3_record, w, NULL, &w->err);
+    memcpy(w->u_peak, r.u_peak, sizeof w->u_peak);
+    memcpy(w->t_u_peak, r.t_u_peak, sizeof w->t_u_peak);
     if (w->code == FM_OK && (w->oom || w->n != r.steps)) {
         fm_error_set(&w->err, FM_FAIL, "out of memory (trajectories.csv)");
         w->code = FM_FAIL;
@@ -479,7 +483,7 @@ static void json_eval(fm_json *js, const char *key, const fm_comp_eval *e)
 
 // summary.json: the error per stage, the work per stage, the settings
 static void write_summary(FILE *f, const fm_comp_outputs *o,
-                          const gcode_info *gi)
+                          const gcode_info *gi, const run3 w[3])
 {
     const fm_comp_result *r = o->res;
     const fm_comp_cfg *c = o->cfg;
@@ -521,6 +525,17 @@ static void write_summary(FILE *f, const fm_comp_outputs *o,
     fm_json_int(&js, "steps_run", r->fd_steps);
     fm_json_int(&js, "steps_full_runs", r->fd_steps_full);
     fm_json_end_obj(&js);
+    // the motor torques of the three paths (trajectories.csv's runs)
+    int torque = o->sj->drive == FM_DRIVE_TORQUE;
+    if (torque) {
+        fm_json_obj(&js, "motor_torque");
+        for (int s = 0; s < 3; s++)
+            cli_json_motor_torque(&js, stage3[s], o->m, 1, w[s].u_peak,
+                                  w[s].t_u_peak);
+        fm_json_end_obj(&js);
+    } else {
+        cli_json_motor_torque(&js, "motor_torque", o->m, 0, NULL, NULL);
+    }
     fm_json_obj(&js, "gcode");
     fm_json_num(&js, "chord_tolerance", gi->tol);
     fm_json_num(&js, "sample_interval", gi->dt);
@@ -1234,9 +1249,12 @@ int fm_comp_write_outputs(const fm_comp_outputs *o, const char *dir,
     const char *csv = stage_tmp(&st);
     if (!(f = stage_open(&st, "summary.json", err)))
         goto done;
-    write_summary(f, o, &gi);
+    write_summary(f, o, &gi, w);
     if (stage_close(&st, err))
         goto done;
+    if (o->sj->drive == FM_DRIVE_TORQUE)
+        cli_warn_motor_torque("compensate", "the compensated path", o->m,
+                              w[2].u_peak, w[2].t_u_peak);
     span_of(&w[0], &fr, &cs);
     if (o->plots && plots(&st, o, csv, w[0].n, &cs, &fr, svg, err))
         goto done;

@@ -185,6 +185,36 @@ for w in names + ["Settings", "evaluate-on", "L-BFGS", "toolmass",
 assert "%.2f" % (e1["3d"]["max"] * 1e6) in h
 PY
 
+#---- motor torques: none for a prescribed motion; under computed torque,
+# the three paths' peaks against the effort limits, a warning above one ----
+python3 - "$tmp/good/summary.json" <<'PY'
+import json, sys
+assert json.load(open(sys.argv[1]))["motor_torque"] is None
+PY
+sed 's|armature: 5}|armature: 5, limits: {effort: 10}}|' \
+    "$src/models/planar2r_flex.yaml" > "$tmp/limited.yaml"
+sed -e "s|\.\./\.\./\.\./models/materials/|$src/models/materials/|" \
+    -e "s|\.\./\.\./\.\./models/planar2r_flex.yaml|$tmp/limited.yaml|" \
+    -e "s|to: \[0, 250, -2\]|to: [0, 20, -2]|" \
+    "$src/tests/data/jobs/sim_planar2r_reach.yaml" > "$tmp/limited-job.yaml"
+printf 'compensation:\n  stages: [mirror]\n' >> "$tmp/limited-job.yaml"
+comp "$tmp/limited-job.yaml" -o "$tmp/limited" --no-plots 2> "$tmp/lim.err"
+grep -q "compensate: warning: the compensated path: joint 's1' needs .* above its effort limit 10" "$tmp/lim.err" ||
+    fail "no effort warning: $(cat "$tmp/lim.err")"
+python3 - "$tmp/limited" <<'PY'
+import csv, json, sys
+d = sys.argv[1]
+mt = json.load(open(d + "/summary.json"))["motor_torque"]
+assert sorted(mt) == ["final", "initial", "repositioned"], mt
+for k, v in mt.items():
+    assert [j["joint"] for j in v] == ["s1", "s2"], v
+    assert v[0]["limit"] == 10 and v[0]["exceeded"] is True, v
+    assert v[1]["limit"] is None and not v[1]["exceeded"], v
+    assert all(j["peak"] > 0 and j["t_peak"] >= 0 for j in v), v
+# the mirror moves the path, and so what the motors must give
+assert mt["final"][0]["peak"] != mt["initial"][0]["peak"], mt
+PY
+
 #---- the job's compensation section sets the defaults, options win ----
 comp "$src/tests/data/jobs/comp_section.yaml" -o "$tmp/section" --no-plots \
     --method gauss-newton 2> /dev/null
