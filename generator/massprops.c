@@ -3,9 +3,11 @@
  * A mesh's solid is the sum of the signed tetrahedra its triangles make
  * with a reference point: by the divergence theorem the sum is exact for
  * any closed surface, and the reference (the first vertex) only keeps
- * the terms small.  A surface is closed when its faces' area vectors sum
- * to zero; an open one would give a volume that depends on the
- * reference, so it is refused rather than guessed.
+ * the terms small.  A closed surface's area vectors sum to zero, and its
+ * first moment of area (the integral of x n^T dA) is its volume times
+ * the identity: a surface that fails either is open, and would give the
+ * volume of nothing it bounds, so it is refused rather than guessed (the
+ * second test catches holes in opposite pairs, such as a tube's ends).
  */
 #include "generator/massprops.h"
 
@@ -125,6 +127,8 @@ typedef struct macc {
     double m2[6];             /* 120 x the second moments about r         */
     double area[3];           /* 2 x the sum of the area vectors          */
     double atot;              /* 2 x the total area                       */
+    double xn[9];             /* 6 x the first moment of area, x n^T      */
+    double xntot;             /* 6 x its sum of magnitudes                */
     double lo[3], hi[3];      /* bounding box                             */
 } macc;
 
@@ -166,9 +170,14 @@ static void macc_tri(macc *a, const double *v0, const double *v1,
     double f[3] = {z[0] - x[0], z[1] - x[1], z[2] - x[2]};
     double n[3] = {e[1] * f[2] - e[2] * f[1], e[2] * f[0] - e[0] * f[2],
                    e[0] * f[1] - e[1] * f[0]};
-    for (int i = 0; i < 3; i++)
+    double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int i = 0; i < 3; i++) {
         a->area[i] += n[i];
-    a->atot += sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (int j = 0; j < 3; j++)
+            a->xn[3 * i + j] += s[i] * n[j];
+    }
+    a->atot += nn;
+    a->xntot += sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) * nn;
 }
 
 // the faces' area vectors may cancel to this fraction of the total area:
@@ -189,6 +198,17 @@ static int macc_finish(const macc *a, const char *path, double rho,
                      "%ld triangles' area vectors sum to %.3g of their "
                      "area): it bounds no solid", path, a->ntri,
                      a->atot > 0 ? open / a->atot : 1.0);
+        return FM_BADINPUT;
+    }
+    double gap = 0;
+    for (int i = 0; i < 9; i++)
+        gap = fmax(gap, fabs(a->xn[i] - (i % 4 == 0 ? a->v6 : 0)));
+    if (!(gap <= MP_CLOSED_TOL * a->xntot)) {
+        fm_error_set(err, FM_BADINPUT, "%s: the mesh is not closed (its "
+                     "%ld triangles' first moment of area is no multiple "
+                     "of the identity, off by %.3g of its size: holes in "
+                     "opposite faces?): it bounds no solid", path, a->ntri,
+                     a->xntot > 0 ? gap / a->xntot : 1.0);
         return FM_BADINPUT;
     }
     double box = 1;

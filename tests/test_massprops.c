@@ -943,6 +943,14 @@ static void test_mesh_not_closed(void **state)
     m.f[2][1] = m.f[2][3];
     m.f[2][3] = t;
     expect_refused(write_mesh(f, "one_inward", &m, BIN), "not closed");
+    // a tube: the box without its z faces; the area vectors still sum to
+    // zero, the first moment of area is no multiple of the identity
+    mesh_box(&m, box_lo, box_s);
+    m.nf = 4;
+    for (int fmt = 0; fmt < NFMT; fmt++)
+        expect_refused(write_mesh(f, "tube", &m, fmt), "the mesh is not "
+                       "closed (its 8 triangles' first moment of area is "
+                       "no multiple of the identity");
 }
 
 static void test_mesh_no_volume(void **state)
