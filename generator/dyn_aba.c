@@ -59,28 +59,17 @@ static void full(const fm_ex s[6], fm_ex F[9])
             F[3 * i + j] = s[sy(i, j)];
 }
 
-// P = A B (full 3 x 3)
-static void mul(dynb *b, const fm_ex A[9], const fm_ex B[9], fm_ex P[9])
+// P = A B, or A B^T when bt (full 3 x 3)
+static void mul(dynb *b, const fm_ex A[9], const fm_ex B[9], int bt,
+                fm_ex P[9])
 {
     fm_ex r[9];
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) {
-            fm_ex row[3] = {A[3 * i], A[3 * i + 1], A[3 * i + 2]};
-            fm_ex col[3] = {B[j], B[3 + j], B[6 + j]};
+            fm_ex row[3] = {A[3 * i], A[3 * i + 1], A[3 * i + 2]}, col[3];
+            for (int k = 0; k < 3; k++)
+                col[k] = bt ? B[3 * j + k] : B[3 * k + j];
             r[3 * i + j] = dv_dot(b, row, col);
-        }
-    memcpy(P, r, sizeof r);
-}
-
-// P = A B^T (full 3 x 3)
-static void mul_t(dynb *b, const fm_ex A[9], const fm_ex B[9], fm_ex P[9])
-{
-    fm_ex r[9];
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) {
-            fm_ex row[3] = {A[3 * i], A[3 * i + 1], A[3 * i + 2]};
-            fm_ex rb[3] = {B[3 * j], B[3 * j + 1], B[3 * j + 2]};
-            r[3 * i + j] = dv_dot(b, row, rb);
         }
     memcpy(P, r, sizeof r);
 }
@@ -185,16 +174,16 @@ static void abi_to_parent(dynb *b, const dyn_joint *J, const abi *c,
     fm_ex A[9], M[9], t[9], Ap[9], Hp[9], Mp[9], S[9], X[9], Y[9], Z[9];
     full(c->A, A);
     full(c->M, M);
-    mul(b, J->R, A, t);
-    mul_t(b, t, J->R, Ap);
-    mul(b, J->R, c->H, t);
-    mul_t(b, t, J->R, Hp);
-    mul(b, J->R, M, t);
-    mul_t(b, t, J->R, Mp);
+    mul(b, J->R, A, 0, t);
+    mul(b, t, J->R, 1, Ap);
+    mul(b, J->R, c->H, 0, t);
+    mul(b, t, J->R, 1, Hp);
+    mul(b, J->R, M, 0, t);
+    mul(b, t, J->R, 1, Mp);
     skew(b, J->r, S);
-    mul(b, Hp, S, X);
-    mul(b, S, Mp, Y);
-    mul(b, Y, S, Z);
+    mul(b, Hp, S, 0, X);
+    mul(b, S, Mp, 0, Y);
+    mul(b, Y, S, 0, Z);
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) {
             int k = 3 * i + j;
@@ -326,12 +315,9 @@ static void pass_acc(dynb *b, abadof *s, dyn_sv *acc, fm_ex *out)
         int p = b->pd[j];
         if (p >= 0) {
             ap = acc[p];
-        } else { // gravity: the base accelerating upwards
-            double g[3];
-            for (int k = 0; k < 3; k++)
-                g[k] = -b->t->gravity[k];
+        } else {
             ap.a[0] = ap.a[1] = ap.a[2] = zero;
-            dv_const(b, g, ap.l);
+            dv_base_accel(b, ap.l);
         }
         motion_in(b, &d->J, &ap, &a);
         dv_sadd(b, &a, &d->c, &a);

@@ -106,10 +106,6 @@ void dyn_cross_ez(dynb *b, const fm_ex u[3], fm_ex s, fm_ex out[3])
     out[2] = dv_k(b, 0);
 }
 
-// Newton-Euler with qdd = 0 in each DOF's own frame, where the inertias
-// are constants and the joint axis is z: h_j is one component of the
-// force.  Classical form (angular velocity and acceleration, acceleration
-// of the frame origin): no linear velocity is needed.
 // the joint acceleration of DOF j: qdd[j], or a mimic's qm qdd[qi]
 static fm_ex accel_of(dynb *b, int j)
 {
@@ -125,8 +121,12 @@ static fm_ex accel_of(dynb *b, int j)
 static const char *const names[2][3] = {{"dwL%d", "aL%d", "fL%d"},
                                         {"dwI%d", "aI%d", "fI%d"}};
 
-// Newton-Euler in the DOF frames: h (inverse = 0: qdd = 0, no gravity)
-// into out[FM_H] and Jdot*qd, or the inverse dynamics into d->inv
+// Newton-Euler in each DOF's own frame, where the inertias are constants
+// and the joint axis is z: a DOF's generalized force is one component of
+// its body's force.  Classical form (angular velocity and acceleration,
+// acceleration of the frame origin): no linear velocity is needed.  h
+// (inverse = 0: qdd = 0, no gravity) into out[FM_H] and Jdot*qd, or the
+// inverse dynamics into d->inv
 static int newton_euler(dynb *b, int inverse)
 {
     fm_expool *x = b->x;
@@ -164,11 +164,7 @@ static int newton_euler(dynb *b, int inverse)
             dyn_joint_rt(b, &J[j], w[p].a, w[j].a);
             dyn_joint_rt(b, &J[j], a[p].a, a[j].a);
         } else if (inverse) {
-            // gravity as the base accelerating upwards (-g), in the world
-            double g[3];
-            for (int k = 0; k < 3; k++)
-                g[k] = -b->t->gravity[k];
-            dv_const(b, g, u);
+            dv_base_accel(b, u);
             dyn_joint_rt(b, &J[j], u, a[j].l);
         }
         dyn_cross_ez(b, w[j].a, qd, t);

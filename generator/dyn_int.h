@@ -100,6 +100,8 @@ void dv_sub(dynb *b, const fm_ex u[3], const fm_ex v[3], fm_ex out[3]);
 void dv_scale(dynb *b, fm_ex s, const fm_ex u[3], fm_ex out[3]);
 void dv_cross(dynb *b, const fm_ex u[3], const fm_ex v[3], fm_ex out[3]);
 void dv_const(dynb *b, const double c[3], fm_ex out[3]);
+/* gravity as the base accelerating upwards: -g, world frame */
+void dv_base_accel(dynb *b, fm_ex out[3]);
 /* R u for a symbolic R (row-major 9) */
 void dv_rot(dynb *b, const fm_ex R[9], const fm_ex u[3], fm_ex out[3]);
 /* C u for a constant C */

@@ -67,6 +67,14 @@ void dv_const(dynb *b, const double c[3], fm_ex out[3])
         out[i] = dv_k(b, c[i]);
 }
 
+void dv_base_accel(dynb *b, fm_ex out[3])
+{
+    double g[3];
+    for (int i = 0; i < 3; i++)
+        g[i] = -b->t->gravity[i];
+    dv_const(b, g, out);
+}
+
 // R u
 void dv_rot(dynb *b, const fm_ex R[9], const fm_ex u[3], fm_ex out[3])
 {

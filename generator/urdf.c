@@ -1133,6 +1133,15 @@ static void mark_subtree(const uread *u, int li, char *in)
             mark_subtree(u, u->joint[j].child, in);
 }
 
+// 1 if some link that moves has a mass (a file with dynamics)
+static int moving_mass(const uread *u, int root)
+{
+    for (int i = 0; i < u->nlink; i++)
+        if (i != root && u->link[i].mass > 0 && link_moves(u, i))
+            return 1;
+    return 0;
+}
+
 // a DOF that moves nothing has no dynamics, and M a zero row and column:
 // welded at 0 (or the nearest limit) with its mimics, which changes no
 // other entry of M.  A spring the overlay asked for is refused instead.
@@ -1181,10 +1190,8 @@ static int check_moved_mass(uread *u, int root)
         fm_error_set(u->err, FM_FAIL, "out of memory");
         return -1;
     }
-    int rc = 0, any = 0;
-    for (int i = 0; i < u->nlink; i++)
-        any |= i != root && u->link[i].mass > 0 && link_moves(u, i);
-    if (!any)
+    int rc = 0;
+    if (!moving_mass(u, root))
         rc = uerr(u, u->link[root].node, "no moving link has a mass (an "
                   "<inertial>)%s: the file describes the robot's "
                   "kinematics only, and dynamics need its inertias",
@@ -1403,9 +1410,7 @@ static int geometry_inertias(uread *u, int root)
 {
     if (u->o->inertia == FM_URDF_STRICT)
         return 0;
-    int any = 0, nest = 0;
-    for (int i = 0; i < u->nlink; i++)
-        any |= i != root && u->link[i].mass > 0 && link_moves(u, i);
+    int any = moving_mass(u, root), nest = 0;
     if (any && !u->o->geometry_all)
         return 0;
     double rho = u->o->density > 0 ? u->o->density : UDENSITY;
